@@ -9,7 +9,8 @@ Modules: `basis` (widths, basis, model callable, RIDGE, series R^2), `fit`
 `check_series`, `linearise`, and the bare local solver `polish_starts` /
 `linear_residuals`: all run the compiled kernels, `_kernels`),
 `reference` (the numpy reference engine, `fit_gaussians_numpy`, and its batched
-building blocks). The local solver of the reference engine is the generic
+building blocks), `tiebreak` (`cohort_tie_break`: a label-free choice among a
+cohort's near-equal minima, an option beside the least-squares default). The local solver of the reference engine is the generic
 `actiondecomp.lm.projected_lm`.
 """
 
@@ -18,10 +19,11 @@ from .fit import (AMBIGUOUS, DISTINCT_C, CohortPool, STFit, ambiguity_ratio, che
                   default_starts, fit_gaussians, fits_from_arrays, fits_to_arrays, linear_residuals, linearise,
                   perturbation_table, polish_starts)
 from .reference import SeriesBatch, box_lsq, fit_gaussians_numpy
+from .tiebreak import cohort_tie_break
 
 __all__ = [
     "AMBIGUOUS", "DISTINCT_C", "RIDGE", "CohortPool", "STFit", "SeriesBatch", "ambiguity_ratio", "box_lsq",
-    "check_series", "cohort_pool", "default_starts", "fit_gaussians", "fit_gaussians_numpy", "fits_from_arrays",
+    "check_series", "cohort_pool", "cohort_tie_break", "default_starts", "fit_gaussians", "fit_gaussians_numpy", "fits_from_arrays",
     "fits_to_arrays", "gaussian_basis", "gaussian_model", "gaussian_widths", "linear_residuals", "linearise",
     "perturbation_table", "polish_starts", "series_r2",
 ]
