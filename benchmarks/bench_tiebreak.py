@@ -83,11 +83,21 @@ def main(argv=None) -> int:
     ap.add_argument("--n-effect", type=int, default=100)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/tiebreak"))
     args = ap.parse_args(argv)
-    rows, measures = [], []
+    raw_path = args.out.with_suffix(".csv")
+    meas_path = args.out.with_name(args.out.name + "_cohorts.csv")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    # Resumable: cohorts already in the files are kept, the rest appended one at a time.
+    done = set()
+    if raw_path.exists() and meas_path.exists():
+        prev = pd.read_csv(meas_path, keep_default_na=False, na_values=[""])
+        done = {(m, int(s)) for m, s in zip(prev["mode"], prev["seed"])}
     t0 = time.process_time()
     for mode, n in (("null", args.n_null), ("effect", args.n_effect)):
         for seed in range(n):
+            if (mode, seed) in done:
+                continue
             default, broken, changed = tables(seed, mode)
+            rows, measures = [], []
             for variant, table in (("default", default), ("tie_break", broken)):
                 res = calibration_batch([seed], mode, table_fn=lambda s, m, table=table: table,
                                         parameters=PARAMETERS, subsets=("all",))
@@ -95,16 +105,19 @@ def main(argv=None) -> int:
                 rows.append(res)
                 measures.append({"seed": seed, "mode": mode, "variant": variant, "changed_c": changed,
                                  **cohort_measures(table)})
+            for frame, path in ((pd.concat(rows, ignore_index=True), raw_path), (pd.DataFrame(measures), meas_path)):
+                frame.to_csv(path, mode="a", header=not path.exists(), index=False, float_format="%.6g")
+            print(mode, seed, flush=True)
     cpu = time.process_time() - t0
-    raw = pd.concat(rows, ignore_index=True)
-    meas = pd.DataFrame(measures)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    raw.to_csv(args.out.with_suffix(".csv"), index=False, float_format="%.6g")
-    meas.to_csv(args.out.with_name(args.out.name + "_cohorts.csv"), index=False, float_format="%.6g")
+    raw = pd.read_csv(raw_path, keep_default_na=False, na_values=[""])
+    meas = pd.read_csv(meas_path, keep_default_na=False, na_values=[""])
+    keep = lambda d: d[((d["mode"] == "null") & (d["seed"] < args.n_null))  # noqa: E731
+                       | ((d["mode"] == "effect") & (d["seed"] < args.n_effect))]
+    raw, meas = keep(raw), keep(meas)
 
     lines = [f"# Cohort tie-break against the default fit ({args.n_null} null, {args.n_effect} effect cohorts)",
              "", f"`python benchmarks/bench_tiebreak.py --n-null {args.n_null} --n-effect {args.n_effect}`; "
-             f"{cpu:.0f} CPU-s.", "",
+             f"{cpu:.0f} CPU-s in this run (resumed runs count only their own cohorts).", "",
              "| variant | test | parameter | FPR | FPR 95% CI | power |", "|---|---|---|---|---|---|"]
     for variant in ("default", "tie_break"):
         r = raw[raw["variant"] == variant]
