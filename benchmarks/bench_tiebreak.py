@@ -20,6 +20,7 @@ measures) and ``<out>.md`` (the summary).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from pathlib import Path
 
@@ -31,7 +32,7 @@ from actiondecomp.decompose import decompose_many, decomposition_table
 from actiondecomp.gaussians.tiebreak import cohort_tie_break
 from actiondecomp.preprocessing import Preprocessing
 from actiondecomp.simulate import simulate_cohort
-from actiondecomp.spatial import spatial_basis
+from actiondecomp.spatial import joint_r2, spatial_basis
 from actiondecomp.stats.calibration import calibration_batch
 from actiondecomp.stats.discrimination import balanced_accuracy, default_feature_sets, lopo_predict
 from actiondecomp.stats.mixedlm import fit_random_intercept
@@ -45,18 +46,16 @@ def tables(seed: int, mode: str):
     """(default table, tie-broken table, share of ST-1 fits whose answer changed) of one cohort."""
     bundle = simulate_cohort(seed=seed, effects="none" if mode == "null" else "default")
     decs = decompose_many(bundle.angles, n_components=1)
-    pre = Preprocessing()
-    zs = [spatial_basis(Y, 1, pre).scores[:, 0] for Y in bundle.angles]
+    spatial = [spatial_basis(Y, 1, Preprocessing()) for Y in bundle.angles]
     fits = [d.fits[0] for d in decs]
-    broken = cohort_tie_break(zs, fits)
+    broken = cohort_tie_break([sb.scores[:, 0] for sb in spatial], fits)
     changed = np.mean([np.abs(a.c - b.c).max() > 0.3 for a, b in zip(fits, broken)])
     decs_tb = []
-    for d, f in zip(decs, broken):
-        d2 = type(d)(**{**d.__dict__})
-        d2.tau, d2.c = f.tau[None].copy(), f.c[None].copy()
-        d2.st_r2, d2.residual_norms = np.array([f.r2]), np.array([f.residual_norm])
-        d2.ambiguity, d2.fits = np.array([f.ambiguity]), [f]
-        decs_tb.append(d2)
+    for Y, sb, d, f in zip(bundle.angles, spatial, decs, broken):
+        Yhat = sb.reconstruct(f.fitted[:, None])
+        decs_tb.append(dataclasses.replace(
+            d, tau=f.tau[None], c=f.c[None], reconstruction=Yhat, r2=joint_r2(Y, Yhat), st_r2=np.array([f.r2]),
+            residual_norms=np.array([f.residual_norm]), ambiguity=np.array([f.ambiguity]), fits=[f]))
     return (decomposition_table(bundle.trials, decs), decomposition_table(bundle.trials, decs_tb), changed)
 
 
