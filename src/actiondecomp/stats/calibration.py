@@ -65,6 +65,18 @@ BATCH_COLUMNS = (
     "seed", "mode", "subset", "parameter", "test", "contrast", "statistic", "p", "p_adjusted",
     "n_trials", "n_participants", "boundary", "error",
 )
+# Lighter ST searches for calibration cohorts, as overrides of the study's fit
+# options ({} = the study's search itself); which one the calibration may use is
+# decided by benchmarks/bench_calibration_fit.py (same cohorts, both searches).
+CALIBRATION_SEARCHES = {
+    "study": {},
+    "atlas_light": {"atlas": "jumps", "atlas_rows": 512, "atlas_screen": 16, "atlas_polish": 4,
+                    "n_random_starts": 0, "n_polish": 2, "swap_rounds": 0, "n_perturb": 0,
+                    "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 32, "pool_polish": 2},
+    "atlas_swap": {"atlas": "jumps", "atlas_rows": 256, "atlas_screen": 16, "atlas_polish": 3,
+                   "n_random_starts": 0, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0,
+                   "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 16, "pool_polish": 2},
+}
 _MODES = {"null": "null", "none": "null", "effect": "effect", "default": "effect"}
 _SIM_EFFECTS = {"null": "none", "effect": "default"}
 
