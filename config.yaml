@@ -85,5 +85,9 @@ spm:
 calibration:
   n_cohorts: 200
   batches: 4
+  # the cohorts' ST search: light (the atlas screen, one cohort pass; ~5x cheaper, same
+  # rates as the study's search on the same cohorts: benchmarks/results/calibration_fit.md)
+  # or study (decomposition.fit itself)
+  search: light
   first_seed: 0
   alpha: 0.05

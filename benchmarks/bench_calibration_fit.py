@@ -40,8 +40,16 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def searches() -> dict[str, dict]:
-    from actiondecomp.stats.calibration import CALIBRATION_SEARCHES
-    return dict(CALIBRATION_SEARCHES)
+    """The searches compared: the study's, the library's "light" one (``atlas_light``),
+    and a heavier light candidate with one swap round (``atlas_swap``)."""
+    from actiondecomp.gaussians.options import SEARCHES
+    return {
+        "study": SEARCHES["study"],
+        "atlas_light": SEARCHES["light"],
+        "atlas_swap": {"atlas": "jumps", "atlas_rows": 256, "atlas_screen": 16, "atlas_polish": 3,
+                       "n_random_starts": 0, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0,
+                       "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 16, "pool_polish": 2},
+    }
 
 
 def run(args) -> None:

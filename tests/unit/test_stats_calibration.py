@@ -172,6 +172,11 @@ def test_simulated_cohort_end_to_end():
     assert np.isfinite(out.loc[out["contrast"] == "omnibus", "p"]).all()
 
 
+def test_an_unknown_search_is_refused_before_any_cohort_runs():
+    with pytest.raises(ValueError, match="search must be one of 'study', 'light', got 'quick'"):
+        calibration_batch([0], "null", search="quick")
+
+
 def test_command_line_writes_summary_and_figure(tmp_path):
     from actiondecomp.stats.cli import main
 

@@ -27,6 +27,7 @@ CONFIG_CASES = {
     "missing manifest": ({"ingest": {"source": "manifest", "manifest": "nowhere.csv"}}, "nowhere.csv"),
     "c bounds reversed": ({"decomposition": {"c_bounds": [1, -1]}}, "c_bounds"),
     "batch size 0": ({"decomposition": {"batch_size": 0}}, "batch_size"),
+    "unknown calibration search": ({"calibration": {"search": "quick"}}, "search"),
     "misspelt key": ({"decompostion": {"n_gaussians": 6}}, "decompostion"),
     "population without trials": ({"populations": {
         "order": ["adult_female", "adult_male", "td_child_female", "td_child_male", "dcd_child", "elite_adult"],
@@ -91,6 +92,20 @@ def test_bad_config_is_refused_by_the_loader_with_one_line(tmp_path, monkeypatch
     msg = str(err.value)
     assert needle in msg and "\n" not in msg.strip(), msg
     assert not (tmp_path / "results").exists()
+
+
+def test_the_calibration_search_overrides_the_study_fit(repo_root, mini_config):
+    from actiondecomp.gaussians.options import SEARCHES, FitOptions
+
+    schema = str(repo_root / "workflow" / "schemas" / "config.schema.yaml")
+    mini = yaml.safe_load(mini_config.read_text())
+    own_fit = {"decomposition": {"fit": {"seed": 3, "max_iter": 150}}}
+    light = load_study(merged_config(repo_root, mini, own_fit), schema)
+    study = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "study"}}), schema)
+    # "study": the decomposition's own options; "light" (the default): those with the named overrides only
+    assert study.calibration_fit == study.fit == FitOptions(seed=3, max_iter=150).to_dict()
+    assert light.calibration_fit == FitOptions(seed=3, max_iter=150, **SEARCHES["light"]).to_dict()
+    assert light.calibration_fit != light.fit and light.fit == study.fit
 
 
 def test_the_good_mini_config_loads(repo_root, mini_config):

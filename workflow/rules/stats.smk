@@ -77,7 +77,7 @@ rule calibration_batch:
         n_gaussians=N,
         preprocessing=STUDY.preprocessing,
         c_bounds=STUDY.c_bounds,
-        fit=STUDY.fit,
+        fit=STUDY.calibration_fit,
         parameters=config["tests"]["parameters"],
         class_order=POPULATIONS["class_order"],
         lrt=config["tests"]["lrt"],

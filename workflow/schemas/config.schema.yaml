@@ -344,6 +344,15 @@ properties:
         minimum: 1
         default: 4
         description: jobs the cohorts are split into
+      search:
+        type: string
+        enum: [light, study]
+        default: light
+        description: >-
+          the ST search of the calibration cohorts: "light" (actiondecomp.gaussians.options.SEARCHES:
+          the atlas screen and one cohort pass over decomposition.fit, ~5x cheaper; its rates match the
+          study search's on the same cohorts, benchmarks/results/calibration_fit.md) or "study"
+          (decomposition.fit itself)
       first_seed:
         type: integer
         minimum: 0

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FitOptions", "FIT_OPTION_NAMES", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "int_argument"]
+__all__ = ["FitOptions", "FIT_OPTION_NAMES", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "SEARCHES", "int_argument"]
 
 STRATEGIES = ("multistart", "single")
 JACOBIANS = ("golub-pereyra", "kaufman")
@@ -215,3 +215,19 @@ class FitOptions:
 
 FIT_OPTION_NAMES = tuple(f.name for f in dataclasses.fields(FitOptions))
 """The fields of `FitOptions`, in order: every key a config's fit section may hold."""
+
+
+# Named searches, as overrides of a study's fit options ({} keeps them): "light" is
+# the search a calibration cohort may run instead of the study's (the workflow's
+# calibration.search): the atlas screen and one cohort pass instead of 400 random
+# starts, swaps and perturbations, ~7 ms instead of ~38 ms a series in a 343-trial
+# cohort. benchmarks/bench_calibration_fit.py compares the rates the calibration
+# gives with it against the study's search on the same cohorts
+# (benchmarks/results/calibration_fit.md).
+SEARCHES = {
+    "study": {},
+    "light": {"atlas": "jumps", "atlas_rows": 512, "atlas_screen": 16, "atlas_polish": 4,
+              "n_random_starts": 0, "n_polish": 2, "swap_rounds": 0, "n_perturb": 0,
+              "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 32, "pool_polish": 2},
+}
+

@@ -34,6 +34,8 @@ class StudyConfig:
     ranges of the decomposition jobs; k, n: components and Gaussians;
     c_bounds: [lo, hi]; preprocessing: the `Preprocessing` fields (dict);
     fit, sweep_fit: the fit sections, complete (`FitOptions.to_dict`);
+    calibration_fit: the calibration cohorts' fit options (``fit`` with the
+    ``calibration.search`` overrides of `actiondecomp.gaussians.options.SEARCHES`);
     cohort_passes: cohort passes after pass 1; sweep_n: the sweep's N, sorted;
     populations: {order, classes, class_order}; test_subsets: "all" and, unless
     tests.unambiguous is false, "unambiguous"; simulation: every simulator field;
@@ -59,6 +61,7 @@ class StudyConfig:
     simulation: dict
     compare: dict
     calibration_jobs: list = field(default_factory=list)
+    calibration_fit: dict = field(default_factory=dict)
 
 
 def load_study(config: dict, schema_path) -> StudyConfig:
@@ -148,7 +151,7 @@ def _refuse_captures_in_bundle(manifest, dataset: str) -> None:
 def _derive(config: dict) -> StudyConfig:
     """The StudyConfig of a checked config; fills ``compare``'s defaults that are other
     sections' values into ``config`` too (k, 2N, the discrimination's counts)."""
-    from ..gaussians.options import FitOptions
+    from ..gaussians.options import SEARCHES, FitOptions
     from ..populations import check_populations, class_order
     from ..preprocessing import PREPROCESSING_KEYS
     from ..seeds import calibration_jobs
@@ -192,4 +195,5 @@ def _derive(config: dict) -> StudyConfig:
         simulation=simulation, compare=compare,
         calibration_jobs=calibration_jobs(cal["n_null_cohorts"] or cal["n_cohorts"], cal["n_cohorts"],
                                           cal["batches"], cal["first_seed"]),
+        calibration_fit=fit.replace(**SEARCHES[cal["search"]]).to_dict(),
     )

@@ -28,24 +28,35 @@ per trial) and returns a tidy DataFrame (figures: a matplotlib Figure); nothing
 keeps state between calls.
 """
 
-from .calibration import calibration_batch, simulated_table
-from .comparisons import compare_classes
-from .design import ClassDesign, class_design
-from .discrimination import (
-    DISCRIMINATION_COLUMNS,
-    balanced_accuracy,
-    default_feature_sets,
-    discriminate,
-    lopo_folds,
-    lopo_predict,
-)
-from .kde import DENSITY_COLUMNS, class_densities, matlab_normal_reference_bandwidth, subset_densities
-from .plot import plot_calibration
-from .rates import OMNIBUS_TESTS, summarise_calibration
-from .report import tests_markdown
-from .results import TEST_COLUMNS
-from .subsets import MIN_PARTICIPANTS, SUBSETS, exclusion_counts, subset_trials
-from .synthetic import synthetic_table
+from .._lazy import lazy_names
+
+_LAZY = {
+    "ClassDesign": "design",
+    "DENSITY_COLUMNS": "kde",
+    "DISCRIMINATION_COLUMNS": "discrimination",
+    "MIN_PARTICIPANTS": "subsets",
+    "OMNIBUS_TESTS": "rates",
+    "SUBSETS": "subsets",
+    "TEST_COLUMNS": "results",
+    "balanced_accuracy": "discrimination",
+    "calibration_batch": "calibration",
+    "class_densities": "kde",
+    "class_design": "design",
+    "compare_classes": "comparisons",
+    "default_feature_sets": "discrimination",
+    "discriminate": "discrimination",
+    "exclusion_counts": "subsets",
+    "lopo_folds": "discrimination",
+    "lopo_predict": "discrimination",
+    "matlab_normal_reference_bandwidth": "kde",
+    "plot_calibration": "plot",
+    "simulated_table": "calibration",
+    "subset_densities": "kde",
+    "subset_trials": "subsets",
+    "summarise_calibration": "rates",
+    "synthetic_table": "synthetic",
+    "tests_markdown": "report",
+}
 
 __all__ = [
     "ClassDesign",
@@ -74,3 +85,5 @@ __all__ = [
     "synthetic_table",
     "tests_markdown",
 ]
+
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, submodules=True)

@@ -56,6 +56,7 @@ __all__ = [
     "calibration_batch",
     "components_needed",
     "plot_calibration",
+    "search_options",
     "simulated_table",
     "summarise_calibration",
     "wilson_interval",
@@ -65,18 +66,6 @@ BATCH_COLUMNS = (
     "seed", "mode", "subset", "parameter", "test", "contrast", "statistic", "p", "p_adjusted",
     "n_trials", "n_participants", "boundary", "error",
 )
-# Lighter ST searches for calibration cohorts, as overrides of the study's fit
-# options ({} = the study's search itself); which one the calibration may use is
-# decided by benchmarks/bench_calibration_fit.py (same cohorts, both searches).
-CALIBRATION_SEARCHES = {
-    "study": {},
-    "atlas_light": {"atlas": "jumps", "atlas_rows": 512, "atlas_screen": 16, "atlas_polish": 4,
-                    "n_random_starts": 0, "n_polish": 2, "swap_rounds": 0, "n_perturb": 0,
-                    "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 32, "pool_polish": 2},
-    "atlas_swap": {"atlas": "jumps", "atlas_rows": 256, "atlas_screen": 16, "atlas_polish": 3,
-                   "n_random_starts": 0, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0,
-                   "perturb_rounds": 0, "cohort_rounds": 1, "pool_screen": 16, "pool_polish": 2},
-}
 _MODES = {"null": "null", "none": "null", "effect": "effect", "default": "effect"}
 _SIM_EFFECTS = {"null": "none", "effect": "default"}
 
@@ -100,6 +89,16 @@ def components_needed(parameters: Sequence[str]) -> int:
     return needed
 
 
+def search_options(search: str):
+    """`FitOptions` of the named search of `actiondecomp.gaussians.options.SEARCHES`
+    ("study": the library's defaults; "light": the calibration's lighter search)."""
+    from ..gaussians.options import SEARCHES, FitOptions
+
+    if search not in SEARCHES:
+        raise ValueError(f"search must be one of {', '.join(map(repr, SEARCHES))}, got {search!r}")
+    return FitOptions().replace(**SEARCHES[search])
+
+
 def simulated_table(
     seed: int,
     mode: str,
@@ -108,13 +107,16 @@ def simulated_table(
     decompose_fn: Callable | None = None,
     n_components: int = 3,
     n_gaussians: int = 6,
+    search: str = "study",
 ) -> pd.DataFrame:
     """Decomposition table (one row per trial) of one simulated cohort.
 
     mode "null" simulates effects="none", "effect" effects="default"; config: an
     optional `SimulationConfig` whose seed/effects are replaced.  decompose_fn:
     list of (T, 6) arrays in degrees -> list of Decomposition (default
-    ``decompose_many(Ys, n_components, n_gaussians)``).
+    ``decompose_many(Ys, n_components, n_gaussians)`` with the library's fit
+    options and the overrides of the named search, "study" (none) or "light",
+    of `actiondecomp.gaussians.options.SEARCHES`).
     SB-i and ST-i of a trial do not depend on how many components are kept (the
     SVD's i-th vector and the fit of z_i are the same), so a table for ST-1 tests
     can be made with n_components=1 at a third of the cost; the ST-1 parameters
@@ -130,7 +132,8 @@ def simulated_table(
     else:
         bundle = simulate_cohort(config, seed=int(seed), effects=effects)
     if decompose_fn is None:
-        decs = decompose_many(bundle.angles, n_components=n_components, n_gaussians=n_gaussians)
+        decs = decompose_many(bundle.angles, n_components=n_components, n_gaussians=n_gaussians,
+                              fit=search_options(search))
     else:
         decs = decompose_fn(bundle.angles)
     return decomposition_table(bundle.trials, decs)
@@ -149,11 +152,12 @@ def calibration_batch(
     subsets: Sequence[str] = SUBSETS,
     ambiguity_threshold: float = AMBIGUOUS,
     lrt_permutations: int = 999,
+    search: str = "study",
 ) -> pd.DataFrame:
     """Per-cohort p-values of every test for the given seeds, one mode.
 
     table_fn(seed, mode) -> decomposition table; default `simulated_table` with
-    decompose_fn and config, keeping only as many components as ``parameters``
+    decompose_fn, config and search, keeping only as many components as ``parameters``
     name (`components_needed`: 1 for the ST-1 defaults) because the
     decomposition is ~97 % of a cohort's cost.  subsets, ambiguity_threshold,
     lrt_permutations: as in `compare_classes` (the LRT's permutations are seeded
@@ -169,10 +173,12 @@ def calibration_batch(
     """
     mode = _mode(mode)
     if table_fn is None:
+        search_options(search)  # an unknown name is refused here, not recorded as a failed cohort
         k = components_needed(parameters)
 
         def table_fn(seed, m):
-            return simulated_table(seed, m, config=config, decompose_fn=decompose_fn, n_components=k)
+            return simulated_table(seed, m, config=config, decompose_fn=decompose_fn, n_components=k,
+                                   search=search)
     frames = []
     for seed in seeds:
         seed = int(seed)

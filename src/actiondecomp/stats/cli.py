@@ -101,6 +101,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--alpha", type=_alpha, default=0.05, help="significance level, in (0, 1)")
     parser.add_argument("--source", choices=("simulate", "synthetic"), default="simulate",
                         help="simulate + decompose, or synthetic parameter tables")
+    parser.add_argument("--search", choices=("study", "light"), default="study",
+                        help="ST search of the simulated cohorts (actiondecomp.gaussians.options.SEARCHES; "
+                             "the workflow's calibration.search)")
     parser.add_argument("--no-lrt", action="store_true", help="skip the ML likelihood-ratio test")
     parser.add_argument("--csv", type=Path, help="summary table output")
     parser.add_argument("--raw", type=Path, help="per-cohort p-values output (csv)")
@@ -118,9 +121,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     n_null = args.n_cohorts if args.n_null_cohorts is None else args.n_null_cohorts
     t0 = time.process_time()
     null = calibration_batch(range(args.start, args.start + n_null), "null", table_fn=table_fn,
-                             lrt=not args.no_lrt)
+                             lrt=not args.no_lrt, search=args.search)
     t1 = time.process_time()
-    eff = calibration_batch(seeds, "effect", table_fn=table_fn, lrt=not args.no_lrt)
+    eff = calibration_batch(seeds, "effect", table_fn=table_fn, lrt=not args.no_lrt, search=args.search)
     t2 = time.process_time()
     summary = summarise_calibration(null, eff, alpha=args.alpha)
     n_err = int((null["test"] == "error").sum() + (eff["test"] == "error").sum())

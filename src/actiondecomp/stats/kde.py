@@ -40,8 +40,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
-from statsmodels.nonparametric.bandwidths import select_bandwidth
-from statsmodels.nonparametric.kde import KDEUnivariate
 
 from ..gaussians.fit import AMBIGUOUS
 from ..conventions import DEV_CLASSES
@@ -84,6 +82,10 @@ def _bandwidth(x: np.ndarray, bandwidth) -> tuple[float, str]:
         if bandwidth == "normal_reference":
             return matlab_normal_reference_bandwidth(x), bandwidth
         if bandwidth in ("silverman", "scott"):
+            # imported here: statsmodels.nonparametric costs ~2 s, and the figures
+            # import this module for its constants alone
+            from statsmodels.nonparametric.bandwidths import select_bandwidth
+
             try:
                 return float(select_bandwidth(x, bandwidth, None)), bandwidth
             except RuntimeError:
@@ -147,6 +149,8 @@ def class_densities(
                 x_rows = np.sort(x)
                 density = np.full(x.size, np.nan)
             else:
+                from statsmodels.nonparametric.kde import KDEUnivariate
+
                 bw, rule = _bandwidth(x, bandwidth)
                 kde = KDEUnivariate(x)
                 kde.fit(kernel="gau", bw=bw, fft=False)

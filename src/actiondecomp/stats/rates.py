@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from statsmodels.stats.proportion import proportion_confint
 
 OMNIBUS_TESTS: tuple[str, ...] = (
     "mixedlm_wald",
@@ -31,6 +30,8 @@ def wilson_interval(k: int, n: int) -> tuple[float, float]:
     """Wilson 95 % interval of a rate k / n (NaNs for n = 0)."""
     if n == 0:
         return float("nan"), float("nan")
+    from statsmodels.stats.proportion import proportion_confint  # ~1 s to import; not needed to read a table
+
     lo, hi = proportion_confint(k, n, alpha=0.05, method="wilson")
     return float(lo), float(hi)
 
