@@ -17,6 +17,7 @@ dependencies:
   - ezc3d==1.7.2
   - numba==0.68.1
   - pytest==9.2.0
+  - pytest-xdist==3.8.0
   - hypothesis==6.170.40
   - snakefmt==2.1.0
   - pip:

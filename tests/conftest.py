@@ -18,6 +18,35 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT = 900
 
 
+# Under pytest-xdist (make test: -n 2 --dist loadgroup) each worker builds its own
+# session and module fixtures: the tests of one file, and every test that reads the
+# session's miniature run, go to one worker each, so no fixture is built twice.
+# The workflow tests, the longest, are handed out first, so the workers finish together.
+SHARED_RUNS = ("mini_run",)
+
+
+def _group(item) -> str:
+    for name in SHARED_RUNS:
+        if name in item.fixturenames:
+            return name
+    return item.nodeid.split("::")[0]
+
+
+def pytest_collection_modifyitems(config, items):
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    groups = {}
+    for item in items:
+        group = _group(item)
+        item.add_marker(pytest.mark.xdist_group(group))
+        groups.setdefault(group, []).append(item)
+    # the workflow tests (they start Snakemake) first, in their collected order; a
+    # stable reorder keeps every group's tests in the order they were written
+    slow = [g for g in groups if g in SHARED_RUNS or g.startswith("tests/workflow/")]
+    items[:] = [item for g in slow for item in groups[g]] + [
+        item for g, its in groups.items() if g not in slow for item in its]
+
+
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     """The repository's top folder (Snakefile, pyproject.toml, src/, tests/)."""

@@ -47,7 +47,7 @@ set-resources:
     mem_mb: 2000
     runtime: 60
   calibration_batch:
-    cpus_per_task: 2
+    cpus_per_task: 1
     mem_mb: 2000
     runtime: 240
   # the model comparison's Gaussian fits (two jobs, one thread each); compare_models assembles them

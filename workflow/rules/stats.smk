@@ -70,7 +70,9 @@ rule calibration_batch:
         f"{CALIBRATION}/benchmarks/batch{{batch}}.tsv"
     conda:
         ENV
-    threads: 2
+    # one thread each: the tests of a cohort are serial, so two batches side by side
+    # keep both cores busy where one batch on two threads would not
+    threads: 1
     params:
         seeds=lambda wc: STUDY.calibration_jobs[int(wc.batch)],
         simulation=STUDY.simulation,
