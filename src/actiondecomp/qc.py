@@ -178,7 +178,8 @@ def _import_warnings(notes: str) -> list[str]:
 def qc_page(trials: pd.DataFrame, angles: Sequence[np.ndarray], table: pd.DataFrame, *,
             preprocessing: Preprocessing | None = None, order: Sequence[str] | None = None,
             sources: dict | None = None, alternatives: dict | None = None,
-            ambiguity_threshold: float = AMBIGUOUS, title: str = "Quality control") -> tuple[str, pd.DataFrame]:
+            ambiguity_threshold: float = AMBIGUOUS, title: str = "Quality control",
+            processes: int = 1) -> tuple[str, pd.DataFrame]:
     """The QC page (HTML text) and its index table (`QC_COLUMNS`, page order).
 
     trials: the bundle's trials table; angles: its (T_i, 6) arrays in the same
@@ -187,13 +188,15 @@ def qc_page(trials: pd.DataFrame, angles: Sequence[np.ndarray], table: pd.DataFr
     sources: {trial_id: (knee (S,), (first, last), (start_edge, end_edge))} of
     the source recordings; alternatives: {trial_id: (tau (N,), c (N,))} of
     near-equal ST-1 alternatives.  Trials of the table only (left-out
-    populations are not drawn).
+    populations are not drawn).  processes: panels are drawn in that many
+    worker processes (drawing is ~0.2 CPU-s a panel and holds the GIL); the
+    page is the same byte for byte whatever the number.
     """
     sources, alternatives = sources or {}, alternatives or {}
     by_id = {tid: i for i, tid in enumerate(trials["trial_id"].astype(str))}
     meta = trials.assign(jump_type=trial_jump_types(trials)).set_index(trials["trial_id"].astype(str))
     rows = qc_order(table.assign(trial_id=table["trial_id"].astype(str)), order)
-    index, blocks = [], {}
+    index, panels, figures = [], [], []
     for _, r in rows.iterrows():
         tid = r["trial_id"]
         Y = np.asarray(angles[by_id[tid]], float)
@@ -211,22 +214,24 @@ def qc_page(trials: pd.DataFrame, angles: Sequence[np.ndarray], table: pd.DataFr
         edge = bool(src and any(src[2]))
         label = (f"{tid}  R2 {r.get('r2_trial', np.nan):.3f}  ST-1 R2 {r.get('st_r2_1', np.nan):.3f}"
                  + (f"  AMBIGUOUS {amb:.4f}" if ambiguous else ""))
-        png = qc_panel_png(Y, fit, source_knee=src[0] if src else None, cut=src[1] if src else None,
-                           edges=src[2] if src else (False, False), alternative=alt, title=label)
+        panels.append((Y, fit, dict(source_knee=src[0] if src else None, cut=src[1] if src else None,
+                                    edges=src[2] if src else (False, False), alternative=alt, title=label)))
         pop = str(r["population"])
         caption = [f"{html.escape(tid)} ({html.escape(str(r.get('participant', '')))}; "
                    f"{html.escape(str(meta.loc[tid, 'jump_type']))})"]
         if ambiguous:
             caption.append("ambiguous ST-1 fit" + ("" if alt is not None else ": alternative not recorded"))
         caption += [html.escape(w[:140]) for w in warns]
-        blocks.setdefault(pop, []).append(
-            f'<figure class="{"warn" if (warns or ambiguous) else "ok"}"><img loading="lazy" width="330" '
-            f'height="198" alt="{html.escape(tid)}" src="data:image/png;base64,{base64.b64encode(png).decode()}">'
-            f'<figcaption>{"<br>".join(caption)}</figcaption></figure>')
+        figures.append((pop, f'<figure class="{"warn" if (warns or ambiguous) else "ok"}"><img loading="lazy" '
+                        f'width="330" height="198" alt="{html.escape(tid)}" src="data:image/png;base64,',
+                        f'"><figcaption>{"<br>".join(caption)}</figcaption></figure>'))
         index.append({"trial_id": tid, "participant": r.get("participant", ""), "population": pop,
                       "jump_type": meta.loc[tid, "jump_type"], "r2_trial": r.get("r2_trial", np.nan),
                       "st_r2_1": r.get("st_r2_1", np.nan), "ambiguity_1": amb, "ambiguous": ambiguous,
                       "edge_cut": edge, "warnings": " | ".join(warns)})
+    blocks = {}
+    for (pop, head, tail), png in zip(figures, _draw_panels(panels, processes)):
+        blocks.setdefault(pop, []).append(head + base64.b64encode(png).decode() + tail)
     idx = pd.DataFrame(index, columns=list(QC_COLUMNS))
     nav = " · ".join(f'<a href="#{html.escape(p)}">{html.escape(p)} ({len(b)})</a>' for p, b in blocks.items())
     body = [f"<h1>{html.escape(title)}</h1>",
@@ -248,6 +253,24 @@ def qc_page(trials: pd.DataFrame, angles: Sequence[np.ndarray], table: pd.DataFr
     page = ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>" + html.escape(title) +
             f"</title><style>{style}</style></head><body>" + "\n".join(body) + "</body></html>\n")
     return page, idx
+
+
+def _panel(args) -> bytes:
+    angles, fit, keywords = args
+    return qc_panel_png(angles, fit, **keywords)
+
+
+def _draw_panels(panels: list, processes: int) -> list[bytes]:
+    """PNG bytes of each (angles, fit, keywords) panel, in order, in ``processes`` workers."""
+    if processes <= 1 or len(panels) < 2:
+        return [_panel(p) for p in panels]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # fork: the workers start from this process's imports (matplotlib loaded once);
+    # a fixed chunk size keeps the work split the same from run to run
+    with ProcessPoolExecutor(min(processes, len(panels)), mp_context=multiprocessing.get_context("fork")) as pool:
+        return list(pool.map(_panel, panels, chunksize=max(1, len(panels) // (4 * processes))))
 
 
 def source_knees(meta: dict, trial_ids=None) -> dict:

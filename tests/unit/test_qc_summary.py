@@ -55,6 +55,20 @@ def test_the_page_has_one_panel_per_trial_grouped_and_worst_first(cohort):
     assert "ambiguous ST-1 fit: alternative not recorded" in page2
 
 
+def test_the_page_drawn_in_two_processes_is_the_same_byte_for_byte(cohort):
+    bundle, decs, table = cohort
+    table = table.assign(ambiguity_1=np.where(np.arange(len(table)) == 3, 1.001, np.inf))
+    tid = str(table.loc[3, "trial_id"])
+    kwargs = dict(order=["adult_female", "td_child_female"], alternatives={tid: (decs[3].tau[0], decs[3].c[0])})
+    one, index_one = qc_page(bundle.trials, bundle.angles, table, **kwargs)
+    two, index_two = qc_page(bundle.trials, bundle.angles, table, processes=2, **kwargs)
+    assert two == one
+    pd.testing.assert_frame_equal(index_two, index_one)
+    # each panel is its own trial's: the panels are not all alike
+    pngs = [chunk.split('"', 1)[0] for chunk in two.split("data:image/png;base64,")[1:]]
+    assert len(pngs) == len(table) and len(set(pngs)) == len(pngs)
+
+
 def test_near_equal_alternative_picks_the_lowest_distinct_minimum():
     tau = np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])
     c = np.array([[0.5, 0.5], [0.1, 0.9], [-0.5, 0.5]])
