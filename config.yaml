@@ -85,9 +85,9 @@ spm:
 calibration:
   n_cohorts: 200
   batches: 4
-  # the cohorts' ST search: light (the atlas screen, one cohort pass; ~5x cheaper, same
-  # rates as the study's search on the same cohorts: benchmarks/results/calibration_fit.md)
-  # or study (decomposition.fit itself)
-  search: light
+  # the cohorts' ST search: study (decomposition.fit, ~13 CPU-s a cohort) or light (the
+  # atlas screen and one cohort pass, ~2.6 CPU-s: similar false-positive rates, but more
+  # power than the study's own fit has; benchmarks/results/calibration_fit.md)
+  search: study
   first_seed: 0
   alpha: 0.05

@@ -37,3 +37,5 @@ discrimination:
 calibration:
   n_cohorts: 4
   batches: 2
+  # the lighter search, so that the workflow runs it (the study's is the default)
+  search: light

@@ -100,9 +100,9 @@ def test_the_calibration_search_overrides_the_study_fit(repo_root, mini_config):
     schema = str(repo_root / "workflow" / "schemas" / "config.schema.yaml")
     mini = yaml.safe_load(mini_config.read_text())
     own_fit = {"decomposition": {"fit": {"seed": 3, "max_iter": 150}}}
-    light = load_study(merged_config(repo_root, mini, own_fit), schema)
-    study = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "study"}}), schema)
-    # "study": the decomposition's own options; "light" (the default): those with the named overrides only
+    study = load_study(merged_config(repo_root, mini, own_fit), schema)
+    light = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "light"}}), schema)
+    # "study" (the default): the decomposition's own options; "light": those with the named overrides only
     assert study.calibration_fit == study.fit == FitOptions(seed=3, max_iter=150).to_dict()
     assert light.calibration_fit == FitOptions(seed=3, max_iter=150, **SEARCHES["light"]).to_dict()
     assert light.calibration_fit != light.fit and light.fit == study.fit

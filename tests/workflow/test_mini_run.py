@@ -216,6 +216,39 @@ def test_calibration_rule(mini_run, snakemake):
     assert (calib["alpha"] == 0.05).all() and calib["fpr"].between(0, 1).all()
     assert len(list((mini_run / "results/mini/calibration/batches").glob("batch*.csv"))) == 2
     assert (mini_run / "results/mini/calibration/calibration.png").stat().st_size > 0
+    # the batches ran the search calibration.search names (the mini config: "light"):
+    # one cohort recomputed here with those options gives the batch's p-values
+    import functools
+
+    import yaml
+    from snakemake.utils import update_config
+
+    from actiondecomp.decompose import decompose_many
+    from actiondecomp.pipeline.study import load_study
+    from actiondecomp.preprocessing import Preprocessing
+    from actiondecomp.simulate import SimulationConfig
+    from actiondecomp.stats.calibration import calibration_batch
+
+    repo = Path(__file__).resolve().parents[2]
+    config = yaml.safe_load((repo / "config.yaml").read_text())
+    update_config(config, yaml.safe_load((repo / "tests/mini/config.yaml").read_text()))
+    study = load_study(config, str(repo / "workflow/schemas/config.schema.yaml"))
+    assert study.calibration_fit != study.fit
+    batch = pd.read_csv(mini_run / "results/mini/calibration/batches/batch0.csv", keep_default_na=False,
+                        na_values=[""])
+    seed = study.calibration_jobs[0]["null"][0]
+    decompose_fn = functools.partial(decompose_many, n_components=1, n_gaussians=study.n,
+                                     c_bounds=tuple(study.c_bounds),
+                                     preprocessing=Preprocessing.from_dict(study.preprocessing),
+                                     fit=study.calibration_fit)
+    tests = config["tests"]
+    again = calibration_batch([seed], "null", decompose_fn=decompose_fn,
+                              config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
+                              classes=study.populations["class_order"], lrt=tests["lrt"],
+                              subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
+                              lrt_permutations=tests["lrt_permutations"])
+    ran = batch[(batch["seed"] == seed) & (batch["mode"] == "null")].reset_index(drop=True)
+    np.testing.assert_allclose(ran["p"].to_numpy(float), again["p"].to_numpy(float), rtol=1e-5, atol=1e-8)
 
 
 def _write_capture_files(bundle, folder: Path) -> Path:

@@ -346,13 +346,14 @@ properties:
         description: jobs the cohorts are split into
       search:
         type: string
-        enum: [light, study]
-        default: light
+        enum: [study, light]
+        default: study
         description: >-
-          the ST search of the calibration cohorts: "light" (actiondecomp.gaussians.options.SEARCHES:
-          the atlas screen and one cohort pass over decomposition.fit, ~5x cheaper; its rates match the
-          study search's on the same cohorts, benchmarks/results/calibration_fit.md) or "study"
-          (decomposition.fit itself)
+          the ST search of the calibration cohorts: "study" (decomposition.fit itself) or "light"
+          (actiondecomp.gaussians.options.SEARCHES: the atlas screen and one cohort pass over
+          decomposition.fit, ~5x cheaper). On the same cohorts "light" gives similar false-positive
+          rates but a higher power than the study's search (benchmarks/results/calibration_fit.md):
+          a quick check of the false-positive rates, not the calibration of the study's fit
       first_seed:
         type: integer
         minimum: 0

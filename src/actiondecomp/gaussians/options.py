@@ -217,13 +217,14 @@ FIT_OPTION_NAMES = tuple(f.name for f in dataclasses.fields(FitOptions))
 """The fields of `FitOptions`, in order: every key a config's fit section may hold."""
 
 
-# Named searches, as overrides of a study's fit options ({} keeps them): "light" is
-# the search a calibration cohort may run instead of the study's (the workflow's
+# Named searches, as overrides of a study's fit options ({} keeps them). "light" is
+# the cheaper search a calibration can run instead of the study's (the workflow's
 # calibration.search): the atlas screen and one cohort pass instead of 400 random
 # starts, swaps and perturbations, ~7 ms instead of ~38 ms a series in a 343-trial
-# cohort. benchmarks/bench_calibration_fit.py compares the rates the calibration
-# gives with it against the study's search on the same cohorts
-# (benchmarks/results/calibration_fit.md).
+# cohort. On the same cohorts it gives the class tests similar false-positive rates
+# but a higher power than the study's search (its c vary less between trials), so
+# it does not calibrate the study's fit (benchmarks/bench_calibration_fit.py,
+# benchmarks/results/calibration_fit.md).
 SEARCHES = {
     "study": {},
     "light": {"atlas": "jumps", "atlas_rows": 512, "atlas_screen": 16, "atlas_polish": 4,
