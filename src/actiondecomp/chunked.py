@@ -20,7 +20,11 @@ file is `actiondecomp.gaussians.fits_to_arrays` of the chunk's k fits per trial
 
 The workflow's rules ``decompose_pass``, ``decomposition_pool`` and
 ``decompose_chunk`` are one call each of `first_pass` / `cohort_pass`, `pool_of`
-and the last `cohort_pass` with `decomposition_table`.
+and the last `cohort_pass` with `decomposition_table`. The last pass also writes
+the chunk's fits whole (`save_fits` / `load_fits`: weights, fitted curves,
+residuals, ambiguity, exact), which the model comparison reads as its fixed-width
+fits of the same N instead of fitting them again: they are the same fits
+(`actiondecomp.models.fit_models` groups the series as `decompose_many` does).
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from .gaussians import CohortPool, FitOptions, STFit, fits_from_arrays, fits_to_
 from .gaussians.options import int_argument
 
 __all__ = ["first_pass", "cohort_pass", "chunk_pass", "pool_of", "save_state", "load_state", "save_pool", "load_pool",
-           "n_cohort_passes", "decompose_in_chunks"]
+           "save_fits", "load_fits", "n_cohort_passes", "decompose_in_chunks"]
 
 
 def n_cohort_passes(fit: FitOptions | dict | None = None) -> int:
@@ -118,6 +122,40 @@ def load_state(path: str | os.PathLike) -> list[STFit]:
     """A chunk's state written by `save_state`: its fits, k per trial (means, counters, minima)."""
     with np.load(path) as state:
         return fits_from_arrays(dict(state))
+
+
+def save_fits(path: str | os.PathLike, decs) -> None:
+    """Write a chunk's fits whole (its decompositions' k fits per trial, trial-major, or
+    the fits themselves) to ``path`` (.npz, exact): the state of `save_state` plus c
+    (P, N), fitted (P, T_max) NaN-padded with n_samples (P,), residual_norm, r2 and
+    ambiguity (P,)."""
+    fits = [f for d in decs for f in d.fits] if decs and isinstance(decs[0], Decomposition) else list(decs)
+    P = len(fits)
+    N = fits[0].tau.size if P else 0
+    n_samples = np.array([f.fitted.size for f in fits], np.int64)
+    fitted = np.full((P, int(n_samples.max()) if P else 0), np.nan)
+    for k, f in enumerate(fits):
+        fitted[k, :f.fitted.size] = f.fitted
+    arrays = {**fits_to_arrays(fits), "c": np.array([f.c for f in fits], float).reshape(P, N), "fitted": fitted,
+              "n_samples": n_samples, "residual_norm": np.array([f.residual_norm for f in fits], float),
+              "r2": np.array([f.r2 for f in fits], float), "ambiguity": np.array([f.ambiguity for f in fits], float)}
+    with open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+def load_fits(path: str | os.PathLike) -> list[STFit]:
+    """The fits written by `save_fits`, equal to the ones saved field for field."""
+    with np.load(path) as arrays:
+        arrays = dict(arrays)
+    if "fitted" not in arrays:
+        raise ValueError(f"{path}: not a file of whole fits (save_fits); a pass state holds means only")
+    fits = fits_from_arrays(arrays)
+    for k, f in enumerate(fits):
+        f.c = np.array(arrays["c"][k], float)
+        f.fitted = np.array(arrays["fitted"][k, :int(arrays["n_samples"][k])], float)
+        f.residual_norm, f.r2 = float(arrays["residual_norm"][k]), float(arrays["r2"][k])
+        f.ambiguity = float(arrays["ambiguity"][k])
+    return fits
 
 
 def save_pool(path: str | os.PathLike, pool: CohortPool) -> None:

@@ -73,3 +73,44 @@ def test_store_round_trip_is_exact_for_trials_of_different_lengths(whole, tmp_pa
     assert len(lengths) > 1  # PCA's parameters (the scores) differ in size per trial
     M.save_model_fits(tmp_path / "all.npz", whole)
     assert_same_fits(whole, M.load_model_fits(tmp_path / "all.npz"))
+
+
+def test_the_decompositions_chunk_fits_are_the_comparisons_fixed_width_fits(jumps, tmp_path, monkeypatch):
+    from actiondecomp import chunked
+    from actiondecomp.bundle import Bundle
+
+    # the workflow's decomposition: chunks of 2 trials, cohort passes, one fits file per chunk
+    Ys, k, n = jumps, 2, 3
+    decs = chunked.decompose_in_chunks(Ys, 2, k, n, fit=CHEAP_FIT)
+    paths = []
+    for a in range(0, len(Ys), 2):
+        paths.append(tmp_path / f"rows{a}.npz")
+        chunked.save_fits(paths[-1], decs[a:a + 2])
+    trials = __import__("pandas").DataFrame({"trial_id": [f"t{i}" for i in range(len(Ys))]})
+    shared = M.shared_fixed_fits(paths, Bundle(trials, list(Ys), None, {}), k, n)
+    assert list(shared) == [n] and len(shared[n]) == k * len(Ys)
+    orders = {"gaussian_fixed": [n], "gaussian_free": [n]}
+    fitted = M.fit_models(Ys, orders, k, fit=CHEAP_FIT, free_width_options=FREE)
+    with monkeypatch.context() as m:  # given the decomposition's fits, N is not fitted again
+        m.setattr("actiondecomp.models.comparison.fit_gaussians", _no_fit)
+        reused = M.fit_models(Ys, orders, k, fit=CHEAP_FIT, free_width_options=FREE, fixed_fits=shared)
+    assert_same_fits(reused, fitted)
+    # a comparison of fewer trials (populations left out) fits its own: a cohort pass pools
+    # over the trials it is given, so the decomposition's fits are not its fits
+    fewer = Bundle(trials.iloc[1:], list(Ys[1:]), None, {})
+    assert M.shared_fixed_fits(paths, fewer, k, n) == {}
+    assert M.shared_fixed_fits(paths, Bundle(trials, list(Ys), None, {}), k, n + 1) == {}
+    with pytest.raises(ValueError, match="not a file of whole fits"):
+        chunked.load_fits(_state_file(tmp_path, decs))
+
+
+def _no_fit(*args, **kwargs):
+    raise AssertionError("fit_gaussians called")
+
+
+def _state_file(tmp_path, decs):
+    from actiondecomp import chunked
+
+    path = tmp_path / "state.npz"
+    chunked.save_state(path, decs)
+    return path

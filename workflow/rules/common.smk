@@ -223,6 +223,23 @@ def compare_gaussian_jobs():
     ]
 
 
+def shared_fixed_fits(wildcards):
+    """The decomposition's chunk fits when this compare_gaussians job fits the study's
+    own model (fixed widths, the study's k and N): compare_fit.py reads them instead of
+    fitting those series again (and fits them itself if the comparison's cohort is
+    not the decomposition's)."""
+    job = compare_gaussian_jobs()[int(wildcards.job)]
+    if N not in job["gaussian_fixed"] or STUDY.compare["n_components"] != K:
+        return []
+    return expand(
+        f"{DECOMPOSITION}/chunks/{{chunk}}.npz",
+        dataset=wildcards.dataset,
+        k=K,
+        n=N,
+        chunk=CHUNKS,
+    )
+
+
 def compare_fit_files(wildcards):
     """Every fit file the comparison assembles."""
     jobs = range(len(compare_gaussian_jobs()))

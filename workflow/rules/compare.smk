@@ -24,6 +24,7 @@ COMPARE_PARAMS = dict(
 rule compare_gaussians:
     input:
         bundle=BUNDLE,
+        decomposition=shared_fixed_fits,
     output:
         COMPARE_GAUSSIANS,
     log:
@@ -37,6 +38,7 @@ rule compare_gaussians:
     params:
         **COMPARE_PARAMS,
         orders=lambda wc: compare_gaussian_jobs()[int(wc.job)],
+        n_gaussians=N,
     script:
         "../scripts/compare_fit.py"
 

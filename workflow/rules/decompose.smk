@@ -53,7 +53,9 @@ rule decompose_chunk:
         unpack(last_pass),
         bundle=BUNDLE,
     output:
-        f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.csv",
+        table=f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.csv",
+        # the chunk's fits whole: the model comparison's fixed-width fits of this N
+        fits=f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.npz",
     log:
         f"{LOGS}/decompose/k{{k}}_N{{n}}_rows{{start}}-{{stop}}.log",
     benchmark:

@@ -11,7 +11,13 @@ def main(smk):
     bundle, _ = M.comparison_cohort(smk.input.bundle, p.populations)
     orders = {m: [int(o) for o in os_] for m, os_ in dict(p.orders).items()}
     timings = {}
-    fits = M.fit_models(bundle.angles, orders, int(p.n_components), tuple(p.c_bounds),
+    # the decomposition's fits are the comparison's fixed-width fits of its N when both
+    # ran on the same trials (a cohort cut to fewer populations pools differently)
+    shared = list(getattr(smk.input, "decomposition", []))
+    fixed = M.shared_fixed_fits(shared, bundle, int(p.n_components), int(p.n_gaussians)) if shared else {}
+    if fixed:
+        print(f"gaussian_fixed order {p.n_gaussians}: the decomposition's fits ({len(shared)} chunk files)")
+    fits = M.fit_models(bundle.angles, orders, int(p.n_components), tuple(p.c_bounds), fixed_fits=fixed,
                         width_bounds=tuple(p.width_bounds), fourier_closed=p.fourier_closed,
                         spline_degree=p.spline_degree, free_width_options=dict(p.free_width), timings=timings,
                         preprocessing=Preprocessing.from_dict(p.preprocessing), fit=dict(p.fit))

@@ -1,4 +1,4 @@
-"""The last pass of the decomposition over one chunk of trials, to the chunk's table.
+"""The last pass of the decomposition over one chunk of trials, to the chunk's table and fits.
 
 With cohort passes: one cohort pass from the chunk's state and the cohort's pool
 after the previous pass. Without (cohort_rounds 0, strategy single): pass 1.
@@ -6,7 +6,7 @@ after the previous pass. Without (cohort_rounds 0, strategy single): pass 1.
 
 from actiondecomp import chunked
 from actiondecomp.decompose import decomposition_table
-from actiondecomp.pipeline import read_chunk, run_script, set_threads, write_csv
+from actiondecomp.pipeline import atomic_path, read_chunk, run_script, set_threads, write_csv
 from actiondecomp.preprocessing import Preprocessing
 
 
@@ -19,8 +19,10 @@ def main(smk):
     decs = chunked.chunk_pass(bundle.angles, getattr(smk.input, "previous", None), getattr(smk.input, "pool", None),
                               k, n, tuple(p.c_bounds), preprocessing=Preprocessing.from_dict(p.preprocessing),
                               fit=p.fit)
-    write_csv(decomposition_table(bundle.trials, decs), smk.output[0])
-    print(f"decomposed trials {p.rows[0]}..{p.rows[1] - 1} with k={k}, N={n} -> {smk.output[0]}")
+    write_csv(decomposition_table(bundle.trials, decs), smk.output.table)
+    with atomic_path(smk.output.fits) as tmp:
+        chunked.save_fits(tmp, decs)
+    print(f"decomposed trials {p.rows[0]}..{p.rows[1] - 1} with k={k}, N={n} -> {smk.output.table}")
 
 
 run_script(snakemake, main)  # noqa: F821 - injected by Snakemake

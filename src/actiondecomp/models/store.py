@@ -79,3 +79,22 @@ def load_fixed_fits(path: str | os.PathLike) -> dict:
         return {int(n): fits_from_arrays({name: a[f"fixed{n}_{name}"] for name in (
             "tau", "n_iter", "status", "n_passes", "minima_residual", "minima_c", "minima_tau")})
             for n in a["fixed_orders"]}
+
+
+def shared_fixed_fits(paths, bundle, n_components: int, n_gaussians: int) -> dict:
+    """{N: [STFit per series]} from the decomposition's chunk files (`actiondecomp.chunked.save_fits`,
+    in row order) when they are the comparison's fixed-width fits of N, else {}.
+
+    They are when the decomposition and the comparison fitted the same trials with the
+    same options and k (the workflow passes the files only then): the decomposition runs
+    on every trial of the bundle, so the files hold k fits for each trial of ``bundle``
+    (the comparison's cohort) unless the comparison left populations out; then they are
+    not used, since a cohort pass pools over the trials it is given.
+    """
+    from ..chunked import load_fits
+
+    fits = [f for path in paths for f in load_fits(path)]
+    lengths = [len(Y) for Y in bundle.angles for _ in range(int(n_components))]
+    if [f.fitted.size for f in fits] != lengths or any(f.tau.size != n_gaussians for f in fits):
+        return {}
+    return {int(n_gaussians): fits}
