@@ -100,12 +100,14 @@ def test_the_calibration_search_overrides_the_study_fit(repo_root, mini_config):
     schema = str(repo_root / "workflow" / "schemas" / "config.schema.yaml")
     mini = yaml.safe_load(mini_config.read_text())
     own_fit = {"decomposition": {"fit": {"seed": 3, "max_iter": 150}}}
-    study = load_study(merged_config(repo_root, mini, own_fit), schema)
+    study = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "study"}}), schema)
     light = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "light"}}), schema)
-    # "study" (the default): the decomposition's own options; "light": those with the named overrides only
+    # "study": the decomposition's own options; "light": those with the named overrides only
     assert study.calibration_fit == study.fit == FitOptions(seed=3, max_iter=150).to_dict()
     assert light.calibration_fit == FitOptions(seed=3, max_iter=150, **SEARCHES["light"]).to_dict()
     assert light.calibration_fit != light.fit and light.fit == study.fit
+    # the default is the study's search (config.yaml alone, without the mini config's choice)
+    assert load_study(merged_config(repo_root, own_fit), schema).calibration_fit == study.fit
 
 
 def test_the_good_mini_config_loads(repo_root, mini_config):
