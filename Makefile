@@ -30,13 +30,12 @@ reproduce: kernels
 	@echo "== the HTML report: results/$(DATASET)/report.html"
 	$(BIN)/snakemake --report results/$(DATASET)/report.html
 
-# -n 2: two pytest-xdist workers, each file's tests (and all that read the shared
-# miniature run) on one of them (tests/conftest.py); --durations=25: the slowest
-# tests, so that a slow one stays visible
+# -n 2 --dist loadfile: two pytest-xdist workers, each file's tests on one of them
+# (tests/conftest.py); --durations=25: the slowest tests, so that a slow one stays visible
 test: kernels
 	$(BIN)/snakefmt --check Snakefile workflow/rules
 	$(BIN)/snakemake --lint
-	$(BIN)/python -m pytest -q -n 2 --dist loadgroup --durations=25
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=25
 
 test-unit: kernels
 	$(BIN)/python -m pytest -q --durations=25 tests/unit

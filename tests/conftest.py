@@ -18,33 +18,20 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT = 900
 
 
-# Under pytest-xdist (make test: -n 2 --dist loadgroup) each worker builds its own
-# session and module fixtures: the tests of one file, and every test that reads the
-# session's miniature run, go to one worker each, so no fixture is built twice.
-# The workflow tests, the longest, are handed out first, so the workers finish together.
-SHARED_RUNS = ("mini_run",)
-
-
-def _group(item) -> str:
-    for name in SHARED_RUNS:
-        if name in item.fixturenames:
-            return name
-    return item.nodeid.split("::")[0]
-
-
+# Under pytest-xdist (make test: -n 2 --dist loadfile) each file's tests run on one
+# worker, so no module fixture is built twice; each worker builds its own session
+# fixtures (the miniature run once per worker). The workflow files, the longest, are
+# handed out first so that the two workers finish together.
 def pytest_collection_modifyitems(config, items):
     if not config.pluginmanager.hasplugin("xdist"):
         return
-    groups = {}
+    files = {}
     for item in items:
-        group = _group(item)
-        item.add_marker(pytest.mark.xdist_group(group))
-        groups.setdefault(group, []).append(item)
-    # the workflow tests (they start Snakemake) first, in their collected order; a
-    # stable reorder keeps every group's tests in the order they were written
-    slow = [g for g in groups if g in SHARED_RUNS or g.startswith("tests/workflow/")]
-    items[:] = [item for g in slow for item in groups[g]] + [
-        item for g, its in groups.items() if g not in slow for item in its]
+        files.setdefault(item.nodeid.split("::")[0], []).append(item)
+    # a stable reorder: every file's tests stay in the order they were written
+    slow = [f for f in files if f.startswith("tests/workflow/")]
+    items[:] = [item for f in slow for item in files[f]] + [
+        item for f, its in files.items() if f not in slow for item in its]
 
 
 @pytest.fixture(scope="session")
@@ -128,3 +115,5 @@ def jumps():
     import actiondecomp as ad
 
     return ad.simulate_cohort(seed=5, design={"adult_male": (2, 2), "dcd_child": (1, 2)}).angles
+
+

@@ -153,7 +153,9 @@ def test_mini_workflow_outputs(mini_run):
     check_outputs(mini_run, "mini", n_trials=30)
     # three decomposition chunks of the 30 trials (batch_size 12), merged
     chunks = sorted(p.name for p in (mini_run / "results/mini/decomposition/k3_N6/chunks").iterdir())
-    assert chunks == ["rows0-10.csv", "rows10-20.csv", "rows20-30.csv"]
+    # each chunk's table and its fits whole (the model comparison's fits of N = 6)
+    assert chunks == ["rows0-10.csv", "rows0-10.npz", "rows10-20.csv", "rows10-20.npz", "rows20-30.csv",
+                      "rows20-30.npz"]
 
 
 @pytest.mark.slow

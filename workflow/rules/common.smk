@@ -203,16 +203,22 @@ COMPARE_LINEAR = f"{COMPARE_FITS}/linear.npz"
 
 def compare_gaussian_jobs():
     """The Gaussian models' orders of each compare_gaussians job: [{model: [orders]}]
-    (N shared by both models in one job). Cost per N: N^3 for the fixed widths, twice
-    that for the free ones (about what the study's fits take); the largest first, each
-    to the cheapest job so far."""
+    (N shared by both models in one job). Cost per N: N^3 for the fixed widths (none
+    for the study's own N with the study's k: the decomposition's fits are reused),
+    twice N^3 for the free ones (about what the study's fits take); the largest first,
+    each to the cheapest job so far."""
     orders = STUDY.compare["orders"]
     fixed, free = set(orders["gaussian_fixed"]), set(orders["gaussian_free"])
-    units = sorted(fixed | free, key=lambda n: (-(n**3) * (1 + 2 * (n in free)), n))
+    shared = N if STUDY.compare["n_components"] == K else None
+
+    def cost(n):
+        return n**3 * ((n in fixed and n != shared) + 2 * (n in free))
+
+    units = sorted(fixed | free, key=lambda n: (-cost(n), n))
     jobs = [{"cost": 0, "n": []} for _ in range(COMPARE_JOBS)]
     for n in units:
         job = min(jobs, key=lambda j: j["cost"])
-        job["cost"] += n**3 * (1 + 2 * (n in free))
+        job["cost"] += cost(n)
         job["n"].append(n)
     return [
         {
@@ -231,12 +237,13 @@ def shared_fixed_fits(wildcards):
     job = compare_gaussian_jobs()[int(wildcards.job)]
     if N not in job["gaussian_fixed"] or STUDY.compare["n_components"] != K:
         return []
+    return chunk_fits(wildcards.dataset)
+
+
+def chunk_fits(dataset):
+    """The study decomposition's chunk fits files (decompose_chunk's ``fits``)."""
     return expand(
-        f"{DECOMPOSITION}/chunks/{{chunk}}.npz",
-        dataset=wildcards.dataset,
-        k=K,
-        n=N,
-        chunk=CHUNKS,
+        f"{DECOMPOSITION}/chunks/{{chunk}}.npz", dataset=dataset, k=K, n=N, chunk=CHUNKS
     )
 
 
@@ -251,12 +258,14 @@ def compare_fit_files(wildcards):
 
 def provenance_results(wildcards):
     """Every result file of the run: the default target's files and the files
-    they are made from (bundle, decomposition, its chunks and passes, sweep tables,
+    they are made from (bundle, decomposition, its chunks' tables and fits and its
+    passes, sweep tables,
     the model comparison's fit files: compare_fit_files of compare.smk)."""
     d = wildcards.dataset
     files = [
         BUNDLE.format(dataset=d),
         *decomposition_chunks(SimpleNamespace(dataset=d, k=K, n=N)),
+        *chunk_fits(d),
         *cohort_pass_files(d),
         chosen_decomposition(wildcards),
         *sweep_tables(wildcards),

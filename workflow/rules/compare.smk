@@ -31,6 +31,7 @@ rule compare_gaussians:
         f"{LOGS}/compare/gaussians{{job}}.log",
     benchmark:
         f"{BENCH}/compare/gaussians{{job}}.tsv"
+    priority: 1
     conda:
         ENV
     # one thread each: the two jobs run side by side (and beside the sweep) on 2 cores

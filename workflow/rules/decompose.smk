@@ -6,6 +6,10 @@
 # depend on batch_size.
 
 
+# priority 2: the decomposition is the head of the longest chain (tables, statistics,
+# figures, the QC page, the comparison of the study's N), so it runs before the sweep
+# and the comparison's other fits take the cores (priority 1: the comparison's fits,
+# the longest jobs)
 rule decompose_pass:
     input:
         unpack(previous_pass),
@@ -16,6 +20,7 @@ rule decompose_pass:
         f"{LOGS}/decompose/k{{k}}_N{{n}}_pass{{p}}_rows{{start}}-{{stop}}.log",
     benchmark:
         f"{BENCH}/decompose/k{{k}}_N{{n}}_pass{{p}}_rows{{start}}-{{stop}}.tsv"
+    priority: 2
     conda:
         ENV
     threads: 2
@@ -39,6 +44,7 @@ rule decomposition_pool:
         f"{LOGS}/decomposition_pool/k{{k}}_N{{n}}_pool{{p}}.log",
     benchmark:
         f"{BENCH}/decomposition_pool/k{{k}}_N{{n}}_pool{{p}}.tsv"
+    priority: 2
     conda:
         ENV
     params:
@@ -60,6 +66,7 @@ rule decompose_chunk:
         f"{LOGS}/decompose/k{{k}}_N{{n}}_rows{{start}}-{{stop}}.log",
     benchmark:
         f"{BENCH}/decompose/k{{k}}_N{{n}}_rows{{start}}-{{stop}}.tsv"
+    priority: 2
     conda:
         ENV
     threads: 2
@@ -90,6 +97,7 @@ rule merge_decomposition:
         f"{LOGS}/merge_decomposition/k{{k}}_N{{n}}.log",
     benchmark:
         f"{BENCH}/merge_decomposition/k{{k}}_N{{n}}.tsv"
+    priority: 2
     conda:
         ENV
     script:
