@@ -20,7 +20,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 45
+EXPECTED_SECONDS = 35  # 33 and 36 s wall on fresh clones of an idle machine
 
 
 def compile_kernels() -> float:
