@@ -29,9 +29,13 @@ def test_params_csv_is_byte_identical_for_any_batch_size(snakemake, tmp_path, mi
         tables[batch] = (workdir / TABLE).read_bytes()
         passes = workdir / "results/mini/decomposition/k3_N6/passes"
         n_chunks = -(-30 // batch)
-        # pass 1 and 2 states per chunk, one pool per round (the default two cohort rounds)
-        assert len(list(passes.glob("pass1/*.npz"))) == len(list(passes.glob("pass2/*.npz"))) == n_chunks
-        assert sorted(p.name for p in passes.glob("pool*.npz")) == ["pool1.npz", "pool2.npz"]
+        if n_chunks > 1:
+            # pass 1 and 2 states per chunk, one pool per round (the default two cohort rounds)
+            assert len(list(passes.glob("pass1/*.npz"))) == len(list(passes.glob("pass2/*.npz"))) == n_chunks
+            assert sorted(p.name for p in passes.glob("pool*.npz")) == ["pool1.npz", "pool2.npz"]
+        else:
+            # one chunk: its one job ran every pass, no state went through files
+            assert not passes.exists() or not any(passes.rglob("*.npz"))
     assert tables[12] == tables[400]
     # and it is the library's own cohort fit of the whole bundle
     bundle = read_bundle(mini_run / "results/mini/ingest/bundle")

@@ -127,8 +127,14 @@ def previous_pass(wildcards):
     return _after_pass(wildcards, int(wildcards.p) - 1)
 
 
+# A cohort of one chunk (the default study: 343 trials, batch_size 343) runs all its
+# passes in its decompose_chunk job: the same fits as pass by pass
+# (chunked.decompose_in_chunks), without four more jobs and the waits between them.
+WHOLE_COHORT = len(CHUNKS) == 1
+
+
 def last_pass(wildcards):
-    return _after_pass(wildcards, STUDY.cohort_passes)
+    return {} if WHOLE_COHORT else _after_pass(wildcards, STUDY.cohort_passes)
 
 
 def pass_states(wildcards):
@@ -144,7 +150,9 @@ def pass_states(wildcards):
 
 
 def cohort_pass_files(dataset):
-    """The decomposition's pass states and pools."""
+    """The decomposition's pass states and pools (none for a cohort of one chunk)."""
+    if WHOLE_COHORT:
+        return []
     where = dict(dataset=dataset, k=K, n=N)
     passes = range(1, STUDY.cohort_passes + 1)
     return [

@@ -77,6 +77,7 @@ rule decompose_chunk:
         preprocessing=STUDY.preprocessing,
         c_bounds=STUDY.c_bounds,
         fit=STUDY.fit,
+        whole_cohort=WHOLE_COHORT,
     script:
         "../scripts/decompose_chunk.py"
 

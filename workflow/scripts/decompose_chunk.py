@@ -1,7 +1,8 @@
 """The last pass of the decomposition over one chunk of trials, to the chunk's table and fits.
 
 With cohort passes: one cohort pass from the chunk's state and the cohort's pool
-after the previous pass. Without (cohort_rounds 0, strategy single): pass 1.
+after the previous pass. Without (cohort_rounds 0, strategy single): pass 1. The
+only chunk of a cohort: every pass.
 """
 
 from actiondecomp import chunked
@@ -15,10 +16,16 @@ def main(smk):
     p = smk.params
     k, n = p.n_components, p.n_gaussians
     bundle = read_chunk(smk.input.bundle, p.rows, k, n)
-    # pass 1 without previous/pool inputs (a first pass, or no cohort passes at all)
-    decs = chunked.chunk_pass(bundle.angles, getattr(smk.input, "previous", None), getattr(smk.input, "pool", None),
-                              k, n, tuple(p.c_bounds), preprocessing=Preprocessing.from_dict(p.preprocessing),
-                              fit=p.fit)
+    prep = Preprocessing.from_dict(p.preprocessing)
+    if p.whole_cohort:
+        # the only chunk: every pass here, as decompose_many over the cohort
+        decs = chunked.decompose_in_chunks(bundle.angles, len(bundle.angles), k, n, tuple(p.c_bounds),
+                                           preprocessing=prep, fit=p.fit)
+    else:
+        # pass 1 without previous/pool inputs (a first pass, or no cohort passes at all)
+        decs = chunked.chunk_pass(bundle.angles, getattr(smk.input, "previous", None),
+                                  getattr(smk.input, "pool", None), k, n, tuple(p.c_bounds), preprocessing=prep,
+                                  fit=p.fit)
     write_csv(decomposition_table(bundle.trials, decs), smk.output.table)
     with atomic_path(smk.output.fits) as tmp:
         chunked.save_fits(tmp, decs)
