@@ -110,12 +110,16 @@ def pool_of(states, n_components: int = 3, fit: FitOptions | dict | None = None)
     return decomposition_pool(fits, n_components, fit.pool_size, fit.pool_per_series)
 
 
+def _fits(decs) -> list[STFit]:
+    """The k fits per trial of a list of Decomposition (trial-major), or the fits themselves."""
+    return [f for d in decs for f in d.fits] if decs and isinstance(decs[0], Decomposition) else list(decs)
+
+
 def save_state(path: str | os.PathLike, decs) -> None:
     """Write a chunk's state (its decompositions' fits, k per trial, or the fits
     themselves) to ``path`` (.npz, exact)."""
-    fits = [f for d in decs for f in d.fits] if decs and isinstance(decs[0], Decomposition) else list(decs)
     with open(path, "wb") as fh:
-        np.savez(fh, **fits_to_arrays(fits))
+        np.savez(fh, **fits_to_arrays(_fits(decs)))
 
 
 def load_state(path: str | os.PathLike) -> list[STFit]:
@@ -129,7 +133,7 @@ def save_fits(path: str | os.PathLike, decs) -> None:
     the fits themselves) to ``path`` (.npz, exact): the state of `save_state` plus c
     (P, N), fitted (P, T_max) NaN-padded with n_samples (P,), residual_norm, r2 and
     ambiguity (P,)."""
-    fits = [f for d in decs for f in d.fits] if decs and isinstance(decs[0], Decomposition) else list(decs)
+    fits = _fits(decs)
     P = len(fits)
     N = fits[0].tau.size if P else 0
     n_samples = np.array([f.fitted.size for f in fits], np.int64)

@@ -209,6 +209,10 @@ COMPARE_GAUSSIANS = f"{COMPARE_FITS}/gaussians{{job}}.npz"
 COMPARE_LINEAR = f"{COMPARE_FITS}/linear.npz"
 
 
+# The comparison's fixed-width N whose fits are the decomposition's (same k and N).
+SHARED_N = N if STUDY.compare["n_components"] == K else None
+
+
 def compare_gaussian_jobs():
     """The Gaussian models' orders of each compare_gaussians job: [{model: [orders]}]
     (N shared by both models in one job). Cost per N: N^3 for the fixed widths (none
@@ -217,10 +221,9 @@ def compare_gaussian_jobs():
     each to the cheapest job so far."""
     orders = STUDY.compare["orders"]
     fixed, free = set(orders["gaussian_fixed"]), set(orders["gaussian_free"])
-    shared = N if STUDY.compare["n_components"] == K else None
 
     def cost(n):
-        return n**3 * ((n in fixed and n != shared) + 2 * (n in free))
+        return n**3 * ((n in fixed and n != SHARED_N) + 2 * (n in free))
 
     units = sorted(fixed | free, key=lambda n: (-cost(n), n))
     jobs = [{"cost": 0, "n": []} for _ in range(COMPARE_JOBS)]
@@ -243,9 +246,7 @@ def shared_fixed_fits(wildcards):
     fitting those series again (and fits them itself if the comparison's cohort is
     not the decomposition's)."""
     job = compare_gaussian_jobs()[int(wildcards.job)]
-    if N not in job["gaussian_fixed"] or STUDY.compare["n_components"] != K:
-        return []
-    return chunk_fits(wildcards.dataset)
+    return chunk_fits(wildcards.dataset) if SHARED_N in job["gaussian_fixed"] else []
 
 
 def chunk_fits(dataset):

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..gaussians.options import SEARCHES
 from ..tempnames import temporary_file
 from .calibration import calibration_batch
 from .plot import SAVE_RC, plot_calibration
@@ -101,7 +102,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--alpha", type=_alpha, default=0.05, help="significance level, in (0, 1)")
     parser.add_argument("--source", choices=("simulate", "synthetic"), default="simulate",
                         help="simulate + decompose, or synthetic parameter tables")
-    parser.add_argument("--search", choices=("study", "light"), default="study",
+    parser.add_argument("--search", choices=tuple(SEARCHES), default="study",
                         help="ST search of the simulated cohorts (actiondecomp.gaussians.options.SEARCHES; "
                              "the workflow's calibration.search)")
     parser.add_argument("--no-lrt", action="store_true", help="skip the ML likelihood-ratio test")
