@@ -5,8 +5,13 @@ of the miniature workflow that the tests of tests/workflow/ read."""
 from __future__ import annotations
 
 import hashlib
+import os
+import shutil
+import signal
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -19,17 +24,83 @@ TIMEOUT = 900
 
 
 # Under pytest-xdist (make test: -n 2 --dist loadfile) each file's tests run on one
-# worker, so no module fixture is built twice; each worker builds its own session
-# fixtures (the miniature run once per worker). The workflow files, the longest, are
-# handed out first so that the two workers finish together.
+# worker, so no module fixture is built twice, but each worker builds its own session
+# fixtures. The miniature run is the exception: the controlling process starts it once,
+# in the background, before the workers start (`pytest_sessionstart`), and each worker
+# that needs it waits for it and works on its own copy (`mini_run`). The workflow
+# files, the longest, are handed out first so that the two workers finish together.
+SHARED_MINI_RUN = "ACTIONDECOMP_TEST_SHARED_MINI_RUN"  # the background run's folder, for the workers
+
+
+def _mini_command(workdir, *args, configfiles=(None,)):
+    configfiles = [REPO / "tests" / "mini" / "config.yaml" if c is None else c for c in configfiles]
+    # --configfile last: it and --config take several values and would swallow targets
+    return [SNAKEMAKE, "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir), *args,
+            "--configfile", *map(str, configfiles)]
+
+
+def _selects_workflow_tests(config) -> bool:
+    """Whether the paths pytest was given (or testpaths) include tests/workflow."""
+    workflow = REPO / "tests" / "workflow"
+    for arg in config.args:
+        path = (Path(config.invocation_params.dir) / arg.split("::")[0]).resolve()
+        if path == workflow or workflow in path.parents or path in workflow.parents:
+            return True
+    return False
+
+
+def pytest_sessionstart(session):
+    config = session.config
+    if (hasattr(config, "workerinput") or not config.pluginmanager.hasplugin("xdist")
+            or not getattr(config.option, "numprocesses", None) or not _selects_workflow_tests(config)):
+        return
+    root = Path(tempfile.mkdtemp(prefix="actiondecomp-mini-run-"))
+    (root / "work").mkdir()
+    # the shell writes the exit status once snakemake has ended, so a worker never reads a half-built run
+    script = '"$@" > "$0/log" 2>&1; echo $? > "$0/status.part" && mv "$0/status.part" "$0/status"'
+    proc = subprocess.Popen(["sh", "-c", script, str(root), *_mini_command(root / "work", "-j2")],
+                            start_new_session=True)
+    config.stash["shared_mini_run"] = (proc, root)
+    os.environ[SHARED_MINI_RUN] = str(root)
+
+
+def pytest_sessionfinish(session):
+    proc, root = session.config.stash.get("shared_mini_run", (None, None))
+    if proc is None:
+        return
+    if proc.poll() is None:  # interrupted before it finished: stop snakemake and its jobs
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=60)
+    shutil.rmtree(root, ignore_errors=True)
+
+
+def _shared_mini_run(root: Path, workdir: Path) -> None:
+    """Wait for the background miniature run in ``root`` and copy it into ``workdir``
+    (file times kept, so Snakemake sees the copy as up to date)."""
+    deadline = time.monotonic() + TIMEOUT
+    status = root / "status"
+    while not status.exists():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the shared miniature run in {root} did not finish within {TIMEOUT} s")
+        time.sleep(0.5)
+    if status.read_text().strip() != "0":
+        raise AssertionError(f"the shared miniature run failed ({status.read_text().strip()}):\n"
+                             f"{(root / 'log').read_text()[-4000:]}")
+    shutil.copytree(root / "work", workdir, symlinks=True, dirs_exist_ok=True)
+
+
 def pytest_collection_modifyitems(config, items):
     if not config.pluginmanager.hasplugin("xdist"):
         return
     files = {}
     for item in items:
         files.setdefault(item.nodeid.split("::")[0], []).append(item)
-    # a stable reorder: every file's tests stay in the order they were written
-    slow = [f for f in files if f.startswith("tests/workflow/")]
+    # a stable reorder: every file's tests stay in the order they were written; the
+    # workflow files that do not read the shared miniature run go first, while it is built
+    def reads_mini_run(f):
+        return any({"mini_run", "mini_run_files"} & set(item.fixturenames) for item in files[f])
+
+    slow = sorted((f for f in files if f.startswith("tests/workflow/")), key=reads_mini_run)
     items[:] = [item for f in slow for item in files[f]] + [
         item for f, its in files.items() if f not in slow for item in its]
 
@@ -56,10 +127,7 @@ def _run_snakemake(workdir, *args, configfile=None, check=True, timeout=TIMEOUT)
     """snakemake on the repository's Snakefile in ``workdir`` (so results/ stays
     untouched) with the mini config unless ``configfile`` says otherwise."""
     configfiles = configfile if isinstance(configfile, (list, tuple)) else [configfile]
-    configfiles = [REPO / "tests" / "mini" / "config.yaml" if c is None else c for c in configfiles]
-    # --configfile last: it and --config take several values and would swallow targets
-    cmd = [SNAKEMAKE, "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir), *args,
-           "--configfile", *map(str, configfiles)]
+    cmd = _mini_command(workdir, *args, configfiles=configfiles)
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n"
@@ -94,11 +162,16 @@ def mini_run(tmp_path_factory) -> Path:
     """Working directory of one finished run of the miniature workflow (default target).
 
     Tests may dry-run it, build its report or run further targets in it, but must not
-    change the results it holds. Every workflow test that only needs a clean default
+    change the results it holds. Under pytest-xdist it is a copy of the one run that
+    the controlling process started (`pytest_sessionstart`). Every workflow test that only needs a clean default
     run reads this one (`mini_run_files`: its results as they were when it finished).
     """
     workdir = tmp_path_factory.mktemp("mini_workflow")
-    _run_snakemake(workdir, "-j2")
+    shared = os.environ.get(SHARED_MINI_RUN)
+    if shared:
+        _shared_mini_run(Path(shared), workdir)
+    else:
+        _run_snakemake(workdir, "-j2")
     _MINI_RUN_FILES.update(result_files(workdir))
     return workdir
 
