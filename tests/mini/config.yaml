@@ -1,5 +1,6 @@
 # Miniature dataset for CI and tests/workflow/: the same workflow as the
-# study, on 30 simulated trials, a three-point sweep and small resampling counts.
+# study, on 30 simulated trials, a three-point sweep, small resampling counts
+# and a lighter search.
 # snakemake -j2 --configfile tests/mini/config.yaml   (well under a minute)
 
 dataset: mini
@@ -23,6 +24,10 @@ decomposition:
   n_gaussians: 6
   # three chunks, so the merge is exercised
   batch_size: 12
+  # A lighter search than the study's (every phase but swaps and perturbations,
+  # which tests/unit cover): 75 CPU-s for the whole run instead of 110. The two
+  # cohort rounds of the default stay, so the chunked passes are exercised.
+  fit: {n_random_starts: 8, n_polish: 2, swap_rounds: 0, n_perturb: 0, atlas: jumps, atlas_rows: 512, atlas_screen: 16, atlas_polish: 4}
 
 sweep:
   n_gaussians: [2, 4, 6]

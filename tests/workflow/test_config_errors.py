@@ -102,12 +102,15 @@ def test_the_calibration_search_overrides_the_study_fit(repo_root, mini_config):
     own_fit = {"decomposition": {"fit": {"seed": 3, "max_iter": 150}}}
     study = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "study"}}), schema)
     light = load_study(merged_config(repo_root, mini, {**own_fit, "calibration": {"search": "light"}}), schema)
-    # "study": the decomposition's own options; "light": those with the named overrides only
-    assert study.calibration_fit == study.fit == FitOptions(seed=3, max_iter=150).to_dict()
-    assert light.calibration_fit == FitOptions(seed=3, max_iter=150, **SEARCHES["light"]).to_dict()
+    # "study": the decomposition's own options (the mini config's, with own_fit's two merged
+    # in); "light": those with the named overrides only
+    own = {**mini["decomposition"].get("fit", {}), "seed": 3, "max_iter": 150}
+    assert study.calibration_fit == study.fit == FitOptions.from_dict(own).to_dict()
+    assert light.calibration_fit == FitOptions.from_dict({**own, **SEARCHES["light"]}).to_dict()
     assert light.calibration_fit != light.fit and light.fit == study.fit
     # the default is the study's search (config.yaml alone, without the mini config's choice)
-    assert load_study(merged_config(repo_root, own_fit), schema).calibration_fit == study.fit
+    alone = load_study(merged_config(repo_root, own_fit), schema)
+    assert alone.calibration_fit == alone.fit == FitOptions(seed=3, max_iter=150).to_dict()
 
 
 def test_the_good_mini_config_loads(repo_root, mini_config):

@@ -251,6 +251,13 @@ def test_calibration_rule(mini_run, snakemake):
                               lrt_permutations=tests["lrt_permutations"])
     ran = batch[(batch["seed"] == seed) & (batch["mode"] == "null")].reset_index(drop=True)
     np.testing.assert_allclose(ran["p"].to_numpy(float), again["p"].to_numpy(float), rtol=1e-5, atol=1e-8)
+    # the decomposition's own fit gives other p-values, so the check above tells the two apart
+    other = calibration_batch([seed], "null", decompose_fn=functools.partial(decompose_fn, fit=study.fit),
+                              config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
+                              classes=study.populations["class_order"], lrt=tests["lrt"],
+                              subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
+                              lrt_permutations=tests["lrt_permutations"])
+    assert not np.allclose(ran["p"].to_numpy(float), other["p"].to_numpy(float), rtol=1e-5, atol=1e-8, equal_nan=True)
 
 
 def _write_capture_files(bundle, folder: Path) -> Path:

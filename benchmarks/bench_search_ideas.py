@@ -1,0 +1,226 @@
+"""Two structured searches for the ST fit, measured on the reference bank and not kept.
+
+Both replace random starts by a structure of the model; both fall far short of the
+library's search, and the results file says by how much, so that neither is tried
+again without a new reason.
+
+1. **Grid coordinate descent on tabulated atoms.** The widths depend only on T, so
+   Gaussian j at G grid means is a fixed atom; the bounded linear fit of any choice
+   of one atom per width costs a 6 x 6 Gram matrix and BVLS, no exponential. From
+   the atlas's rows ranked by that fit, the `n_icm` best are improved by scanning one
+   width's G means at a time (others fixed) until no scan lowers the residual
+   (optionally also scanning pairs of widths jointly on a coarser grid); the
+   `n_polish` best distinct ends are then converged by LM (`polish_starts`).
+2. **Continuation over N.** The N-Gaussian model is the (N-1)-Gaussian one plus
+   its narrowest Gaussian: fit N = 1 from a grid of means, then at each N append
+   the new mean at G grid values to each of the B best distinct (N-1)-minima, keep
+   each parent's m children with the lowest linear fit, converge them, keep B.
+
+One thread, CPU time per bank series, within 1% of the best-known optimum as in
+bench_start_strategy.py. Writes benchmarks/results/search_ideas.md.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/bench_search_ideas.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, str(Path(__file__).parent))
+from actiondecomp.gaussians import linear_residuals, polish_starts  # noqa: E402
+from actiondecomp.gaussians._atlas import atlas_rows  # noqa: E402
+from actiondecomp.gaussians._kernels import bvls  # noqa: E402
+from _provenance import results_header  # noqa: E402
+from bank import Bank  # noqa: E402
+
+OUT = Path(__file__).parent / "results" / "search_ideas.md"
+N = 6
+
+
+@njit(cache=False)
+def _atoms(T, G):
+    A = np.empty((N, G, T))
+    for j in range(N):
+        s = T / (2.0 * (j + 1))
+        for g in range(G):
+            m = g / (G - 1) * (T - 1)
+            for i in range(T):
+                d = (i - m) / s
+                A[j, g, i] = np.exp(-0.5 * d * d)
+    return A
+
+
+@njit(cache=False)
+def _cost(A, bz, zz, sel, lo, hi, K, b, c, free, wf, wi, wb):
+    T = A.shape[2]
+    for j in range(N):
+        b[j] = bz[j, sel[j]]
+        for k in range(j, N):
+            s = 0.0
+            for i in range(T):
+                s += A[j, sel[j], i] * A[k, sel[k], i]
+            K[j, k] = s
+            K[k, j] = s
+    return zz + bvls(K, b, lo, hi, N, c, free, wf, wi, wb)
+
+
+@njit(cache=False)
+def _grid_descent(z, A, rows, n_icm, lo, hi, pair, out_sel, out_cost):
+    G, T = A.shape[1], z.size
+    bz = np.zeros((N, G))
+    for j in range(N):
+        for g in range(G):
+            s = 0.0
+            for i in range(T):
+                s += A[j, g, i] * z[i]
+            bz[j, g] = s
+    zz = 0.0
+    for i in range(T):
+        zz += z[i] * z[i]
+    K, b, c = np.zeros((N, N)), np.zeros(N), np.zeros(N)
+    free = np.zeros(N, np.bool_)
+    wf, wi, wb = np.zeros((2 * N + 3, N)), np.zeros(N, np.int64), np.zeros((2, N), np.bool_)
+    costs = np.empty(rows.shape[0])
+    sel = np.empty(N, np.int64)
+    for r in range(rows.shape[0]):
+        sel[:] = rows[r]
+        costs[r] = _cost(A, bz, zz, sel, lo, hi, K, b, c, free, wf, wi, wb)
+    order = np.argsort(costs)
+    n_eval = rows.shape[0]
+    for q in range(n_icm):
+        sel[:] = rows[order[q]]
+        best = costs[order[q]]
+        improved = True
+        while improved:
+            improved = False
+            for j in range(N):
+                keep = sel[j]
+                bg = keep
+                for g in range(G):
+                    if g != keep:
+                        sel[j] = g
+                        v = _cost(A, bz, zz, sel, lo, hi, K, b, c, free, wf, wi, wb)
+                        n_eval += 1
+                        if v < best * (1 - 1e-12):
+                            best, bg = v, g
+                sel[j] = bg
+                improved |= bg != keep
+            if pair and not improved:
+                for j in range(N):
+                    for k in range(j + 1, N):
+                        kj, kk = sel[j], sel[k]
+                        bj, bk = kj, kk
+                        for g in range(0, G, 2):
+                            for h in range(0, G, 2):
+                                sel[j], sel[k] = g, h
+                                v = _cost(A, bz, zz, sel, lo, hi, K, b, c, free, wf, wi, wb)
+                                n_eval += 1
+                                if v < best * (1 - 1e-12):
+                                    best, bj, bk = v, g, h
+                        sel[j], sel[k] = bj, bk
+                        improved |= bj != kj or bk != kk
+        out_sel[q] = sel
+        out_cost[q] = best
+    return n_eval
+
+
+def _distinct(taus, costs, owners, keep, tol=0.02):
+    """Per owner, the indices of up to `keep` lowest-cost rows no two within tol (max abs)."""
+    out = {}
+    for q in np.lexsort((costs, owners)):
+        kept = out.setdefault(owners[q], [])
+        if len(kept) < keep and all(np.max(np.abs(taus[q] - taus[r])) >= tol for r in kept):
+            kept.append(q)
+    return out
+
+
+def grid_descent(bank, G, n_icm, n_polish, pair):
+    rows = np.rint(atlas_rows("jumps", N) * (G - 1)).astype(np.int64)
+    lo, hi = -np.ones(N), np.ones(N)
+    tables, starts, owners, n_eval = {}, [], [], 0
+    t = time.process_time()
+    for p, z in enumerate(bank.series):
+        if z.size not in tables:
+            tables[z.size] = _atoms(z.size, G)
+        sel, cost = np.zeros((n_icm, N), np.int64), np.zeros(n_icm)
+        n_eval += _grid_descent(z, tables[z.size], rows, n_icm, lo, hi, pair, sel, cost)
+        for q in _distinct(sel / (G - 1), cost, np.zeros(n_icm, int), n_polish, tol=0.5 / (G - 1))[0]:
+            starts.append(sel[q] / (G - 1))
+            owners.append(p)
+    res = polish_starts(bank.series, np.array(starts), np.array(owners))
+    cpu = time.process_time() - t
+    best = np.full(len(bank), np.inf)
+    np.minimum.at(best, np.array(owners), res["residual_norm"])
+    return best, cpu, n_eval, res["n_iter"].sum()
+
+
+def continuation(bank, B, G, m, G1=41):
+    zs, P = bank.series, len(bank)
+    grid = np.linspace(0, 1, G)
+    t = time.process_time()
+    st, ow = np.tile(np.linspace(0, 1, G1)[:, None], (P, 1)), np.repeat(np.arange(P), G1)
+    r = polish_starts(zs, st, ow)
+    iters, n_lin = r["n_iter"].sum(), 0
+    kept = _distinct(r["tau"], r["residual_norm"], ow, B)
+    parents = {p: r["tau"][kept[p]] for p in range(P)}
+    for n in range(2, N + 1):
+        cand = np.array([np.append(par, g) for p in range(P) for par in parents[p] for g in grid])
+        cow = np.array([p for p in range(P) for _ in parents[p] for _ in grid])
+        lin = linear_residuals(zs, cand, cow)
+        n_lin += len(cand)
+        blocks = np.arange(len(cand)).reshape(-1, G)
+        sel = np.concatenate([blk[np.argsort(lin[blk], kind="stable")[:m]] for blk in blocks])
+        r = polish_starts(zs, cand[sel], cow[sel])
+        iters += r["n_iter"].sum()
+        kept = _distinct(r["tau"], r["residual_norm"], cow[sel], B)
+        parents = {p: r["tau"][kept[p]] for p in range(P)}
+    best = np.array([r["residual_norm"][kept[p][0]] for p in range(P)])
+    return best, time.process_time() - t, n_lin, iters
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=str(OUT))
+    args = ap.parse_args()
+    numba.set_num_threads(1)
+    bank = Bank()
+    P, groups = len(bank), sorted(set(bank.groups))
+    small = Bank()
+    small.series = bank.series[:4]
+    grid_descent(small, 11, 1, 1, True)  # compile the prototypes outside the timings
+    load = os.getloadavg()[0]
+
+    def row(label, best, cpu, evals, iters):
+        hit = best <= 1.01 * bank.best_residual
+        per = " / ".join(f"{hit[bank.groups == g].mean():.0%}" for g in groups)
+        line = (f"| {label} | {hit.mean():.1%} | {per} | {cpu / P * 1e3:.1f} | {evals / P:.0f} | "
+                f"{iters / P:.0f} |")
+        print(line, flush=True)
+        return line
+
+    lines = [row(f"grid descent, G {G}, {k} descents, {pol} converged{', pair scans' if pair else ''}",
+                 *grid_descent(bank, G, k, pol, pair))
+             for G, k, pol, pair in ((41, 8, 3, False), (41, 16, 4, False), (81, 8, 3, False), (41, 8, 3, True))]
+    lines += [row(f"continuation over N, B {B}, G {G}, m {m}", *continuation(bank, B, G, m))
+              for B, G, m in ((4, 21, 2), (8, 21, 2), (16, 21, 3))]
+    text = (f"Bank: {P} series (benchmarks/results/bank.md), N = 6, c in [-1, 1]; one thread, CPU time per series; "
+            f"load average at start {load:.1f} on {os.cpu_count()} cores. For comparison "
+            "(benchmarks/results/start_strategy.md): the library default reaches 79.2% within 1% at 37 ms a "
+            "series, its fast setting 68.8% at 17 ms.\n\n"
+            f"| search | within 1% of best-known | {' / '.join(groups)} | ms per series | "
+            "linear fits per series | LM iterations per series |\n|---|---|---|---|---|---|\n"
+            + "\n".join(lines) + "\n")
+    Path(args.out).write_text(results_header() + text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
