@@ -39,9 +39,15 @@ def cohort():
     return simulate_cohort(seed=SEED)
 
 
+# The tests below read the spatial basis (SVD) and the explained variance, which do not
+# depend on the Gaussian fit, so the table's ST columns come from the cheapest search
+# (one start, no swaps, perturbations or cohort passes) instead of the study's.
+CHEAP_FIT = {"n_random_starts": 0, "n_polish": 1, "swap_rounds": 0, "n_perturb": 0, "cohort_rounds": 0}
+
+
 @pytest.fixture(scope="module")
 def table(cohort):
-    return decomposition_table(cohort.trials, decompose_many(cohort.angles))
+    return decomposition_table(cohort.trials, decompose_many(cohort.angles, fit=CHEAP_FIT))
 
 
 def test_sb2_is_zero_centred_at_every_joint(table):
