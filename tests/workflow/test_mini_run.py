@@ -239,25 +239,22 @@ def test_calibration_rule(mini_run, snakemake):
     batch = pd.read_csv(mini_run / "results/mini/calibration/batches/batch0.csv", keep_default_na=False,
                         na_values=[""])
     seed = study.calibration_jobs[0]["null"][0]
-    decompose_fn = functools.partial(decompose_many, n_components=1, n_gaussians=study.n,
-                                     c_bounds=tuple(study.c_bounds),
-                                     preprocessing=Preprocessing.from_dict(study.preprocessing),
-                                     fit=study.calibration_fit)
     tests = config["tests"]
-    again = calibration_batch([seed], "null", decompose_fn=decompose_fn,
-                              config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
-                              classes=study.populations["class_order"], lrt=tests["lrt"],
-                              subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
-                              lrt_permutations=tests["lrt_permutations"])
-    ran = batch[(batch["seed"] == seed) & (batch["mode"] == "null")].reset_index(drop=True)
-    np.testing.assert_allclose(ran["p"].to_numpy(float), again["p"].to_numpy(float), rtol=1e-5, atol=1e-8)
+
+    def p_values(fit):
+        decompose_fn = functools.partial(decompose_many, n_components=1, n_gaussians=study.n,
+                                         c_bounds=tuple(study.c_bounds),
+                                         preprocessing=Preprocessing.from_dict(study.preprocessing), fit=fit)
+        return calibration_batch([seed], "null", decompose_fn=decompose_fn,
+                                 config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
+                                 classes=study.populations["class_order"], lrt=tests["lrt"],
+                                 subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
+                                 lrt_permutations=tests["lrt_permutations"])["p"].to_numpy(float)
+
+    ran = batch[(batch["seed"] == seed) & (batch["mode"] == "null")]["p"].to_numpy(float)
+    np.testing.assert_allclose(ran, p_values(study.calibration_fit), rtol=1e-5, atol=1e-8)
     # the decomposition's own fit gives other p-values, so the check above tells the two apart
-    other = calibration_batch([seed], "null", decompose_fn=functools.partial(decompose_fn, fit=study.fit),
-                              config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
-                              classes=study.populations["class_order"], lrt=tests["lrt"],
-                              subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
-                              lrt_permutations=tests["lrt_permutations"])
-    assert not np.allclose(ran["p"].to_numpy(float), other["p"].to_numpy(float), rtol=1e-5, atol=1e-8, equal_nan=True)
+    assert not np.allclose(ran, p_values(study.fit), rtol=1e-5, atol=1e-8, equal_nan=True)
 
 
 def _write_capture_files(bundle, folder: Path) -> Path:
