@@ -32,7 +32,7 @@ TIMEOUT = 900
 SHARED_MINI_RUN = "ACTIONDECOMP_TEST_SHARED_MINI_RUN"  # the background run's folder, for the workers
 
 
-def _mini_command(workdir, *args, configfiles=(None,)):
+def _snakemake_command(workdir, *args, configfiles=(None,)):
     configfiles = [REPO / "tests" / "mini" / "config.yaml" if c is None else c for c in configfiles]
     # --configfile last: it and --config take several values and would swallow targets
     return [SNAKEMAKE, "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir), *args,
@@ -58,7 +58,7 @@ def pytest_sessionstart(session):
     (root / "work").mkdir()
     # the shell writes the exit status once snakemake has ended, so a worker never reads a half-built run
     script = '"$@" > "$0/log" 2>&1; echo $? > "$0/status.part" && mv "$0/status.part" "$0/status"'
-    proc = subprocess.Popen(["sh", "-c", script, str(root), *_mini_command(root / "work", "-j2")],
+    proc = subprocess.Popen(["sh", "-c", script, str(root), *_snakemake_command(root / "work", "-j2")],
                             start_new_session=True)
     config.stash["shared_mini_run"] = (proc, root)
     os.environ[SHARED_MINI_RUN] = str(root)
@@ -71,6 +71,13 @@ def pytest_sessionfinish(session):
     if proc.poll() is None:  # interrupted before it finished: stop snakemake and its jobs
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=60)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:  # snakemake and its jobs end after the shell
+            try:
+                os.killpg(proc.pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.2)
     shutil.rmtree(root, ignore_errors=True)
 
 
@@ -127,7 +134,7 @@ def _run_snakemake(workdir, *args, configfile=None, check=True, timeout=TIMEOUT)
     """snakemake on the repository's Snakefile in ``workdir`` (so results/ stays
     untouched) with the mini config unless ``configfile`` says otherwise."""
     configfiles = configfile if isinstance(configfile, (list, tuple)) else [configfile]
-    cmd = _mini_command(workdir, *args, configfiles=configfiles)
+    cmd = _snakemake_command(workdir, *args, configfiles=configfiles)
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n"
@@ -162,9 +169,10 @@ def mini_run(tmp_path_factory) -> Path:
     """Working directory of one finished run of the miniature workflow (default target).
 
     Tests may dry-run it, build its report or run further targets in it, but must not
-    change the results it holds. Under pytest-xdist it is a copy of the one run that
-    the controlling process started (`pytest_sessionstart`). Every workflow test that only needs a clean default
+    change the results it holds. Every workflow test that only needs a clean default
     run reads this one (`mini_run_files`: its results as they were when it finished).
+    Under pytest-xdist it is a copy of the one run that the controlling process
+    started (`pytest_sessionstart`).
     """
     workdir = tmp_path_factory.mktemp("mini_workflow")
     shared = os.environ.get(SHARED_MINI_RUN)
