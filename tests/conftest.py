@@ -143,6 +143,20 @@ def _run_snakemake(workdir, *args, configfile=None, check=True, timeout=TIMEOUT)
 
 
 @pytest.fixture(scope="session")
+def mini_study(mini_config):
+    """(config, StudyConfig) of the miniature workflow: config.yaml with the mini config
+    merged over it, as ``--configfile`` merges them, and what the workflow's loader makes of it."""
+    import yaml
+    from snakemake.utils import update_config
+
+    from actiondecomp.pipeline.study import load_study
+
+    config = yaml.safe_load((REPO / "config.yaml").read_text())
+    update_config(config, yaml.safe_load(mini_config.read_text()))
+    return config, load_study(config, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
+
+
+@pytest.fixture(scope="session")
 def snakemake():
     """``snakemake(workdir, *args, configfile=None, check=True, timeout=900)`` -> CompletedProcess:
     the workflow's command line in ``workdir`` with the mini config (or the given config files)."""

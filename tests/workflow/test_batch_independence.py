@@ -11,17 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import yaml
-from snakemake.utils import update_config
 
 from actiondecomp.bundle import read_bundle
 from actiondecomp.decompose import decompose_many
-from actiondecomp.pipeline.study import load_study
 
 TABLE = "results/mini/decomposition/k3_N6/params.csv"
 
 
-def test_params_csv_is_byte_identical_for_any_batch_size(snakemake, tmp_path, mini_run, mini_config, repo_root):
+def test_params_csv_is_byte_identical_for_any_batch_size(snakemake, tmp_path, mini_run, mini_config, mini_study):
     # batch_size 12 is the mini config's own: the session's miniature run is that run
     assert "batch_size: 12" in mini_config.read_text()
     workdirs = {12: mini_run, 400: tmp_path / "batch400"}
@@ -43,10 +40,7 @@ def test_params_csv_is_byte_identical_for_any_batch_size(snakemake, tmp_path, mi
     assert tables[12] == tables[400]
     # and it is the library's own cohort fit of the whole bundle
     bundle = read_bundle(mini_run / "results/mini/ingest/bundle")
-    config = yaml.safe_load((repo_root / "config.yaml").read_text())
-    update_config(config, yaml.safe_load(mini_config.read_text()))
-    study = load_study(config, str(repo_root / "workflow/schemas/config.schema.yaml"))
-    decs = decompose_many(bundle.angles, fit=study.fit)
+    decs = decompose_many(bundle.angles, fit=mini_study[1].fit)
     tab = pd.read_csv(mini_run / TABLE)
     c = np.array([d.c.ravel() for d in decs])
     cols = [f"c_{i}_{j}" for i in range(1, 4) for j in range(1, 7)]

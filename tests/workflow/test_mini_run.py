@@ -209,7 +209,7 @@ def test_adding_an_n_runs_only_that_n_and_the_summary(mini_run, snakemake):
 
 
 @pytest.mark.slow
-def test_calibration_rule(mini_run, snakemake):
+def test_calibration_rule(mini_run, snakemake, mini_study):
     snakemake(mini_run, "-j2", "calibration")
     calib = pd.read_csv(mini_run / "results/mini/calibration/calibration.csv")
     for col in ("test", "parameter", "alpha", "fpr", "power", "n_cohorts"):
@@ -222,19 +222,12 @@ def test_calibration_rule(mini_run, snakemake):
     # one cohort recomputed here with those options gives the batch's p-values
     import functools
 
-    import yaml
-    from snakemake.utils import update_config
-
     from actiondecomp.decompose import decompose_many
-    from actiondecomp.pipeline.study import load_study
     from actiondecomp.preprocessing import Preprocessing
     from actiondecomp.simulate import SimulationConfig
     from actiondecomp.stats.calibration import calibration_batch
 
-    repo = Path(__file__).resolve().parents[2]
-    config = yaml.safe_load((repo / "config.yaml").read_text())
-    update_config(config, yaml.safe_load((repo / "tests/mini/config.yaml").read_text()))
-    study = load_study(config, str(repo / "workflow/schemas/config.schema.yaml"))
+    config, study = mini_study
     assert study.calibration_fit != study.fit
     batch = pd.read_csv(mini_run / "results/mini/calibration/batches/batch0.csv", keep_default_na=False,
                         na_values=[""])
