@@ -32,10 +32,11 @@ decomposition:
   center: true
   scaling: sb1_peak
   sign_convention: sum_positive
-  # fit_gaussians options; {} = the library default (400 screened starts, all-pair
-  # swaps, iterated local search, two cohort passes: within 1% of the best-known
-  # optimum in ~80% of the reference bank's series, benchmarks/results/start_strategy.md);
-  # the alternative-models comparison refits every N with these options too.
+  # fit_gaussians options; {} = the library default (at N = 6: the atlas screen, 100
+  # random starts, all-pair swaps, iterated local search, two cohort passes: within 1%
+  # of the best-known optimum in ~83% of the reference bank's series,
+  # benchmarks/results/start_strategy.md); the alternative-models comparison refits
+  # every N with these options too.
   fit: {}
   # ~1 s of process start per job, so trials are batched; 343 trials fit one job.
   batch_size: 400

@@ -437,7 +437,7 @@ def fit_gaussians(
     """
     series, single = check_series(zs)
     N = int_argument("n_gaussians", n_gaussians, 1)
-    opts = FitOptions.from_any(options, keywords)
+    opts = FitOptions.from_any(options, keywords).for_n(N)
     lo, hi, S0, pairs = _kernel_inputs(N, c_bounds, opts)
     strategy = opts.strategy
     ints = {name: getattr(opts, name) for name in (

@@ -24,12 +24,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FitOptions", "FIT_OPTION_NAMES", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "SEARCHES", "int_argument"]
+__all__ = ["FitOptions", "FIT_OPTION_NAMES", "INTEGER_OPTIONS", "AUTO_COUNTS", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "SEARCHES", "int_argument"]
 
 STRATEGIES = ("multistart", "single")
 JACOBIANS = ("golub-pereyra", "kaufman")
 SWAP_PAIRS = ("adjacent", "all")
 ATLASES = ("none", "jumps")  # the shipped basin atlases (actiondecomp.gaussians._atlas)
+
+# The two budgets whose default depends on N: the random starts and the perturbations
+# of a round are fewer where the atlas screen has shipped rows for N (it supplies the
+# starts they would find). field -> (with atlas rows, without). On the reference bank at
+# N = 6: 83.1% of series within 1% of the best-known optimum at 30.8 ms a series with
+# the atlas, 100 starts and 30 perturbations, against 79.2% at 37.1 ms with 398 and 40
+# and no atlas (benchmarks/results/start_strategy.md); where the atlas holds no rows
+# (every N but 6) the search is the earlier default's.
+AUTO_COUNTS = {"n_random_starts": (100, 398), "n_perturb": (30, 40)}
 
 # Largest iteration count or budget accepted: far above any useful value, and low
 # enough that the kernels' int64 counters and the start tables cannot overflow.
@@ -86,6 +95,10 @@ _INT_MINIMA = {
 }
 
 
+INTEGER_OPTIONS = tuple(_INT_MINIMA)
+"""The integer fields of `FitOptions` (a config writes them without a decimal point)."""
+
+
 @dataclass(frozen=True)
 class FitOptions:
     """Options of `fit_gaussians` (defaults: the library's default search).
@@ -93,14 +106,17 @@ class FitOptions:
     strategy: "multistart" (pass 1 alone, then cohort passes) or "single" (LM to
         convergence from each start, the best wins; with the start j/(N+1) alone, the
         paper's varpro.m set-up).
-    n_random_starts [398]: uniform random starts besides j/(N+1) and its reverse.
+    n_random_starts [None]: uniform random starts besides j/(N+1) and its reverse;
+        None: 100 where the atlas screen has rows of the shipped atlas for N (below;
+        the default atlas holds N = 6), else 398 (`for_n` resolves it).
     screen_iter [3]: LM iterations of every start's screening; n_polish [10]: the
         screened starts that continue to convergence.
     swap_rounds [3], swap_pairs ["all" | "adjacent"], swap_iter [200]: swap moves.
-    n_perturb [40], perturb_rounds [3], perturb_iter [200]: iterated local search.
+    n_perturb [None], perturb_rounds [3], perturb_iter [200]: iterated local search;
+        n_perturb None: 30 where the atlas screen has shipped rows for N, else 40.
     cohort_rounds [2]: cohort passes after pass 1; pool_size [512], pool_screen [64],
         pool_screen_iter [3], pool_polish [4], pool_per_series [1]: their pool.
-    atlas ["none" | "jumps"], atlas_rows [1024], atlas_random [0], atlas_screen [32],
+    atlas ["jumps" | "none"], atlas_rows [1024], atlas_random [0], atlas_screen [32],
         atlas_polish [6]: the atlas screen, the last step of pass 1 (skipped when it has
         no rows): the bounded linear fit at the first `atlas_rows` rows of the shipped
         atlas (`atlas`, "jumps": best minima of simulated jump series, N = 6 only; rows
@@ -118,13 +134,13 @@ class FitOptions:
     """
 
     strategy: str = "multistart"
-    n_random_starts: int = 398
+    n_random_starts: int | None = None
     screen_iter: int = 3
     n_polish: int = 10
     swap_rounds: int = 3
     swap_pairs: str = "all"
     swap_iter: int = 200
-    n_perturb: int = 40
+    n_perturb: int | None = None
     perturb_rounds: int = 3
     perturb_iter: int = 200
     cohort_rounds: int = 2
@@ -133,7 +149,7 @@ class FitOptions:
     pool_screen_iter: int = 3
     pool_polish: int = 4
     pool_per_series: int = 1
-    atlas: str = "none"
+    atlas: str = "jumps"
     atlas_rows: int = 1024
     atlas_random: int = 0
     atlas_screen: int = 32
@@ -154,6 +170,8 @@ class FitOptions:
         put("jacobian", _choice("jacobian", self.jacobian, JACOBIANS))
         put("atlas", _choice("atlas", self.atlas, ATLASES))
         for name, minimum in _INT_MINIMA.items():
+            if name in AUTO_COUNTS and getattr(self, name) is None:
+                continue
             value = int_argument(name, getattr(self, name), minimum)
             if value > _MAX_COUNT and name != "seed":
                 raise ValueError(f"{name} must be at most {_MAX_COUNT:,}, got {value!r}")
@@ -202,6 +220,21 @@ class FitOptions:
         if d["starts"] is not None:
             d["starts"] = [list(row) for row in d["starts"]]
         return d
+
+    def has_atlas_rows(self, n_gaussians: int) -> bool:
+        """Whether the atlas screen tries rows of the shipped atlas at N = n_gaussians."""
+        from ._atlas import atlas_rows
+
+        return self.atlas_rows > 0 and len(atlas_rows(self.atlas, int_argument("n_gaussians", n_gaussians, 1))) > 0
+
+    def for_n(self, n_gaussians: int) -> "FitOptions":
+        """These options with every None budget (`AUTO_COUNTS`) resolved for N = n_gaussians:
+        what `fit_gaussians` runs with."""
+        auto = [name for name in AUTO_COUNTS if getattr(self, name) is None]
+        if not auto:
+            return self
+        which = 0 if self.has_atlas_rows(n_gaussians) else 1
+        return dataclasses.replace(self, **{name: AUTO_COUNTS[name][which] for name in auto})
 
     def starts_array(self) -> np.ndarray | None:
         """starts as an (S, N) float array, or None."""

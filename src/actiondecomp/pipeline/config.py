@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import re
 
-from ..gaussians.options import FitOptions
+from ..gaussians.options import INTEGER_OPTIONS, FitOptions
 from ..preprocessing import PREPROCESSING_KEYS, Preprocessing
 from ..simulate.config import SimulationConfig
 
@@ -104,10 +104,8 @@ def check_fit_section(fit, where: str) -> None:
     after refusing what a config should not write: 6.0 for an integer, a bool for a number."""
     if not isinstance(fit, dict):
         raise ValueError(f"config {where}: must be a mapping of fit options, got {fit!r}")
-    defaults = FitOptions()
     for key, value in fit.items():
-        default = getattr(defaults, key, None)
-        if isinstance(default, int) and isinstance(value, float) and value.is_integer():
+        if key in INTEGER_OPTIONS and isinstance(value, float) and value.is_integer():
             raise ValueError(f"config {where}.{key}: {value!r} is not an integer (write {int(value)})")
         if isinstance(value, float) and not math.isfinite(value):
             raise ValueError(f"config {where}.{key}: {value!r} is not a finite number")
