@@ -1,4 +1,4 @@
-"""The atlas setting against the default at N without an atlas.
+"""The atlas setting against the earlier default at N without an atlas.
 
 The atlas setting (`{atlas: jumps, n_random_starts: 100, n_perturb: 30}`,
 benchmarks/results/start_strategy.md) trades random starts for the shipped atlas's
@@ -30,6 +30,9 @@ from bank import Bank  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "atlas_other_n.md"
 ATLAS_SETTING = {"atlas": "jumps", "n_random_starts": 100, "n_perturb": 30}
+# the library default before the atlas screen; today's default is the atlas setting at
+# N = 6 and this one at every other N (FitOptions.for_n)
+EARLIER = {"atlas": "none", "n_random_starts": 398, "n_perturb": 40}
 
 
 def main():
@@ -45,7 +48,7 @@ def main():
     rows = []
     for N in args.n:
         res, ms = {}, {}
-        for name, opts in (("default", {}), ("atlas", ATLAS_SETTING)):
+        for name, opts in (("default", EARLIER), ("atlas", ATLAS_SETTING)):
             t = time.process_time()
             fits = ad.fit_gaussians(zs, N, groups=groups, **opts)
             ms[name] = (time.process_time() - t) / len(zs) * 1e3
@@ -55,7 +58,7 @@ def main():
                     f"{ms['default']:.1f} | {ms['atlas']:.1f} |")
         print(rows[-1], flush=True)
     text = (f"Bank: {len(zs)} series (benchmarks/results/bank.md), c in [-1, 1]; one thread, CPU time; load average "
-            f"at start {load:.1f} on {os.cpu_count()} cores. Atlas setting = {ATLAS_SETTING}; default = the library's.\n\n"
+            f"at start {load:.1f} on {os.cpu_count()} cores. Atlas setting = {ATLAS_SETTING}; default = the library's default before the atlas screen, {EARLIER}.\n\n"
             "| N | atlas rows for N | atlas setting > 1% above the default | default > 1% above the atlas setting | "
             "ms per series, default | ms per series, atlas setting |\n|---|---|---|---|---|---|\n"
             + "\n".join(rows) + "\n")

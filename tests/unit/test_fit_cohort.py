@@ -197,6 +197,34 @@ def test_fit_options_are_one_frozen_record_checked_once():
         assert all(np.array_equal(f.c, g.c) and f.n_iter == g.n_iter for f, g in zip(a, x))
 
 
+def test_the_default_budgets_are_fewer_where_the_atlas_holds_rows_for_n():
+    from actiondecomp.pipeline.config import check_fit_section
+
+    opts = ad.FitOptions()
+    assert opts.atlas == "jumps" and opts.n_random_starts is None and opts.n_perturb is None
+    with_atlas, without = opts.for_n(6), opts.for_n(4)  # the shipped atlas holds N = 6 only
+    assert (with_atlas.n_random_starts, with_atlas.n_perturb) == (100, 30)
+    assert (without.n_random_starts, without.n_perturb) == (398, 40)
+    for off in (opts.replace(atlas="none"), opts.replace(atlas_rows=0)):
+        assert (off.for_n(6).n_random_starts, off.for_n(6).n_perturb) == (398, 40)
+    given = opts.replace(n_random_starts=7)
+    assert (given.for_n(6).n_random_starts, given.for_n(6).n_perturb) == (7, 30)
+    assert ad.FitOptions.from_dict(opts.to_dict()) == opts
+    check_fit_section({"n_random_starts": None}, "decomposition.fit")
+    with pytest.raises(ValueError, match="n_perturb: 30.0 is not an integer"):
+        check_fit_section({"n_perturb": 30.0}, "decomposition.fit")
+    # fit_gaussians runs the resolved budgets: the same fits as with them written out
+    z = [np.sin(np.linspace(0, 3, 40)) * np.exp(-np.linspace(0, 2, 40)), np.cos(np.linspace(0, 2, 50))]
+    cheap = {"swap_rounds": 0, "perturb_rounds": 1, "cohort_rounds": 0}
+    for N, written in ((6, {"n_random_starts": 100, "n_perturb": 30}),
+                       (3, {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"})):
+        auto, explicit = ad.fit_gaussians(z, N, **cheap), ad.fit_gaussians(z, N, **cheap, **written)
+        assert all(np.array_equal(f.tau, g.tau) and f.n_iter == g.n_iter for f, g in zip(auto, explicit))
+    # and not the budgets of an N without atlas rows
+    at_6, unreduced = ad.fit_gaussians(z, 6, **cheap), ad.fit_gaussians(z, 6, **cheap, n_random_starts=398, n_perturb=40)
+    assert any(f.n_iter != g.n_iter for f, g in zip(at_6, unreduced))
+
+
 # ------------------------------------------------------------------ ambiguity
 def antisymmetric_series(T=81):
     """z(1 - u) = -z(u): every minimum (tau, c) has a partner (1 - tau, -c) with the same

@@ -41,8 +41,8 @@ def cohort():
 
 # The tests below read the spatial basis (SVD) and the explained variance, which do not
 # depend on the Gaussian fit, so the table's ST columns come from the cheapest search
-# (one start, no swaps, perturbations or cohort passes) instead of the study's.
-CHEAP_FIT = {"n_random_starts": 0, "n_polish": 1, "swap_rounds": 0, "n_perturb": 0, "cohort_rounds": 0}
+# (two starts, no swaps, perturbations, atlas screen or cohort passes) instead of the study's.
+CHEAP_FIT = {"n_random_starts": 0, "n_polish": 1, "swap_rounds": 0, "n_perturb": 0, "cohort_rounds": 0, "atlas": "none"}
 
 
 @pytest.fixture(scope="module")
