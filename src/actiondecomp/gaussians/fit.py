@@ -388,7 +388,8 @@ def fit_gaussians(
         (``fit_gaussians(zs, n_random_starts=50)``). All are checked once, by FitOptions.
     The options' meaning:
     strategy: "multistart" (default), pass 1 for every series alone:
-        every start (`starts`, default `default_starts(N, n_random_starts, seed)`: 2 + 100)
+        every start (`starts`, default `default_starts(N, n_random_starts, seed)`: 2 + 100
+        where the atlas holds rows for N, else 2 + 398; `FitOptions.for_n`)
         runs `screen_iter` LM iterations, the `n_polish` best continue to convergence;
         the best goes through up to `swap_rounds` rounds of swap moves (the means of
         two Gaussians exchanged, re-polished, kept if lower; `swap_pairs` "all" pairs or

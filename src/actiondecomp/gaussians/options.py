@@ -252,12 +252,12 @@ FIT_OPTION_NAMES = tuple(f.name for f in dataclasses.fields(FitOptions))
 
 # Named searches, as overrides of a study's fit options ({} keeps them). "light" is
 # the cheaper search a calibration can run instead of the study's (the workflow's
-# calibration.search): the atlas screen and one cohort pass instead of 400 random
-# starts, swaps and perturbations, ~7 ms instead of ~38 ms a series in a 343-trial
-# cohort. On the same cohorts it gives the class tests similar false-positive rates
-# but a higher power than the study's search (its c vary less between trials), so
-# it does not calibrate the study's fit (benchmarks/bench_calibration_fit.py,
-# benchmarks/results/calibration_fit.md).
+# calibration.search): the atlas screen and one cohort pass, without random starts,
+# swaps or perturbations, ~7 ms a series in a 343-trial cohort. Against the study's
+# search of the time (400 random starts, no atlas screen, ~38 ms) it gave the class
+# tests similar false-positive rates on the same cohorts but a higher power (its c
+# vary less between trials), so it does not calibrate the study's fit
+# (benchmarks/bench_calibration_fit.py, benchmarks/results/calibration_fit.md).
 SEARCHES = {
     "study": {},
     "light": {"atlas": "jumps", "atlas_rows": 512, "atlas_screen": 16, "atlas_polish": 4,
