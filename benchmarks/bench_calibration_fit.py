@@ -14,7 +14,18 @@ cohorts where the two searches disagree at alpha decide it: exact McNemar p).
 
 ``run`` writes the per-cohort p-values (`BATCH_COLUMNS` plus ``search`` and the
 CPU seconds of each cohort); run several at once on separate cores with
-``NUMBA_NUM_THREADS=1``.
+``NUMBA_NUM_THREADS=1``.  ``from-workflow`` takes the same p-values from the
+calibration target's batch files (``results/<dataset>/calibration/batches/*.csv``:
+the same cohorts for the same seeds), labelled with the search that ran them, so a
+full calibration run is compared with these files without fitting again:
+
+    python benchmarks/bench_calibration_fit.py from-workflow --search default --seeds 0-99 \
+        --out /tmp/calfit/default_0-99.csv.gz results/jump_study/calibration/batches/*.csv
+    python benchmarks/bench_calibration_fit.py summary benchmarks/results/calibration_fit/*.csv.gz \
+        /tmp/calfit/default_0-99.csv.gz --rename study=earlier_study --reference default --md OUT.md
+
+``--rename OLD=NEW`` relabels a search of the files read (a file's "study" is the
+study's search of its commit).
 """
 
 from __future__ import annotations
@@ -45,6 +56,9 @@ def searches() -> dict[str, dict]:
     from actiondecomp.gaussians.options import SEARCHES
     return {
         "study": SEARCHES["study"],
+        "default": {},  # the library default (what "study" runs with the default config)
+        # the library default before the atlas screen (the "study" of the stored files of 4bfa940)
+        "earlier_study": {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"},
         "atlas_light": SEARCHES["light"],
         "atlas_swap": {"atlas": "jumps", "atlas_rows": 256, "atlas_screen": 16, "atlas_polish": 3,
                        "n_random_starts": 0, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0,
@@ -72,6 +86,18 @@ def run(args) -> None:
     pd.concat(frames, ignore_index=True).to_csv(args.out, index=False)
 
 
+def from_workflow(args) -> None:
+    keep = set(parse_seeds(args.seeds))
+    raw = pd.concat([pd.read_csv(f, keep_default_na=False, na_values=[""]) for f in args.files],
+                    ignore_index=True)
+    raw = raw[raw["seed"].isin(keep)].sort_values(["mode", "seed"], kind="stable")
+    raw.insert(0, "search", args.search)
+    raw["cpu_s"] = np.nan  # the batch files do not time single cohorts
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    raw.to_csv(args.out, index=False)
+    print(f"{raw.groupby('mode')['seed'].nunique().to_dict()} cohorts -> {args.out}")
+
+
 def mcnemar_p(b: int, c: int) -> float:
     """Exact two-sided McNemar p from the discordant counts b and c."""
     from scipy.stats import binomtest
@@ -84,6 +110,9 @@ def summary(args) -> None:
 
     raw = pd.concat([pd.read_csv(f, keep_default_na=False, na_values=[""]) for f in args.files],
                     ignore_index=True)
+    for pair in args.rename or []:
+        old, new = pair.split("=", 1)
+        raw.loc[raw["search"] == old, "search"] = new
     raw = raw[raw["test"] != "error"]
     # the omnibus rows: one per (seed, mode, subset, parameter, test)
     from actiondecomp.stats.rates import OMNIBUS_TESTS
@@ -114,7 +143,8 @@ def summary(args) -> None:
              f"alpha = {args.alpha}; rate = share of cohorts rejecting (null: false-positive rate, effect: "
              "power); ci = Wilson 95 %; only_* = cohorts rejected by one search and not the other; "
              "mcnemar_p = exact McNemar test of the paired decisions; inside = the light rate lies inside "
-             "the study rate's interval.", "",
+             f"the study rate's interval. Here *_study is the reference search, {ref!r}, and *_light the "
+             "search the section names.", "",
              "CPU seconds per cohort (simulation, ST-1 fits of 343 trials, every test; one thread):", "",
              cpu.rename(columns={"mean": "CPU s per cohort", "count": "cohorts"}).to_markdown(floatfmt=".2f"),
              ""]
@@ -142,8 +172,14 @@ def main(argv=None) -> None:
     s.add_argument("--reference", default="study")
     s.add_argument("--alpha", type=float, default=0.05)
     s.add_argument("--md")
+    s.add_argument("--rename", nargs="*", help="OLD=NEW: relabel a search of the files read")
+    w = sub.add_parser("from-workflow")
+    w.add_argument("files", nargs="+")
+    w.add_argument("--search", required=True)
+    w.add_argument("--seeds", required=True)
+    w.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    {"run": run, "summary": summary}[args.command](args)
+    {"run": run, "summary": summary, "from-workflow": from_workflow}[args.command](args)
 
 
 if __name__ == "__main__":
