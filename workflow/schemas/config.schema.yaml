@@ -351,8 +351,8 @@ properties:
         description: >-
           the ST search of the calibration cohorts: "study" (decomposition.fit itself) or "light"
           (actiondecomp.gaussians.options.SEARCHES: the atlas screen and one cohort pass over
-          decomposition.fit, ~5x cheaper). On the same cohorts "light" gives similar false-positive
-          rates but a higher power than the study's search (benchmarks/results/calibration_fit.md):
+          decomposition.fit, ~4.5x cheaper). On the same cohorts "light" gives similar false-positive
+          rates but a higher power than the study's search (benchmarks/results/calibration_default.md):
           a quick check of the false-positive rates, not the calibration of the study's fit
       first_seed:
         type: integer
