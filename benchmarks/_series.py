@@ -4,8 +4,13 @@ scaling, sum-positive signs)."""
 
 import numpy as np
 
+from actiondecomp.gaussians.options import AUTO_COUNTS
 from actiondecomp.spatial import spatial_basis
 from actiondecomp.simulate import simulate_cohort
+
+# The library default before the atlas screen: {"n_random_starts": 398, "n_perturb": 40,
+# "atlas": "none"}, the budgets `FitOptions.for_n` gives where the atlas holds no rows.
+EARLIER_DEFAULT = {**{name: without for name, (_, without) in AUTO_COUNTS.items()}, "atlas": "none"}
 
 
 def realistic_series(n_series: int, seed: int = 1, n_components: int = 3) -> list[np.ndarray]:

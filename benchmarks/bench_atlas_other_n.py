@@ -26,13 +26,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import actiondecomp as ad  # noqa: E402
 from _provenance import results_header  # noqa: E402
+from _series import EARLIER_DEFAULT  # noqa: E402
 from bank import Bank  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "atlas_other_n.md"
 ATLAS_SETTING = {"atlas": "jumps", "n_random_starts": 100, "n_perturb": 30}
 # the library default before the atlas screen; today's default is the atlas setting at
 # N = 6 and this one at every other N (FitOptions.for_n)
-EARLIER = {"atlas": "none", "n_random_starts": 398, "n_perturb": 40}
+EARLIER = EARLIER_DEFAULT
 
 
 def main():

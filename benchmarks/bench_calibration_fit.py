@@ -53,12 +53,13 @@ def parse_seeds(text: str) -> list[int]:
 def searches() -> dict[str, dict]:
     """The searches compared: the study's, the library's "light" one (``atlas_light``),
     and a heavier light candidate with one swap round (``atlas_swap``)."""
+    from _series import EARLIER_DEFAULT
     from actiondecomp.gaussians.options import SEARCHES
     return {
         "study": SEARCHES["study"],
         "default": {},  # the library default (what "study" runs with the default config)
         # the library default before the atlas screen (the "study" of the stored files of 4bfa940)
-        "earlier_study": {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"},
+        "earlier_study": EARLIER_DEFAULT,
         "atlas_light": SEARCHES["light"],
         "atlas_swap": {"atlas": "jumps", "atlas_rows": 256, "atlas_screen": 16, "atlas_polish": 3,
                        "n_random_starts": 0, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0,

@@ -32,9 +32,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import actiondecomp as ad  # noqa: E402
 from _provenance import results_header  # noqa: E402
+from _series import EARLIER_DEFAULT  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "reproduction_notes.md"
-PREV = {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"}  # the default before the atlas screen
+PREV = EARLIER_DEFAULT  # the default before the atlas screen
 VARIANTS = [  # (label, Preprocessing fields)
     ("degrees, centered, unscaled", {"units": "degrees", "center": True, "scaling": "none"}),
     ("radians, uncentered, unscaled", {"units": "radians", "center": False, "scaling": "none"}),

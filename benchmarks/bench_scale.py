@@ -37,6 +37,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).parent))
 from _provenance import results_header  # noqa: E402
+from _series import EARLIER_DEFAULT  # noqa: E402
 PAPER = {"td_child_female": (9, 86), "adult_female": (6, 61), "td_child_male": (10, 81),
          "adult_male": (5, 56), "dcd_child": (7, 59)}
 
@@ -53,7 +54,7 @@ def design_for(n: int) -> dict:
 
 
 FAST = {"n_random_starts": 38, "screen_iter": 4, "n_polish": 4, "n_perturb": 0, "atlas": "none"}
-PREV = {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"}  # the default before the atlas screen
+PREV = EARLIER_DEFAULT  # the default before the atlas screen
 
 
 def library_speed(n_series: int) -> list[str]:

@@ -39,13 +39,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import actiondecomp as ad  # noqa: E402
 from _provenance import results_header  # noqa: E402
-from _series import scipy_fit  # noqa: E402
+from _series import EARLIER_DEFAULT, scipy_fit  # noqa: E402
 from bank import Bank  # noqa: E402
 
 N = 6
 OUT = Path(__file__).parent / "results" / "start_strategy.md"
 FAST = {"n_random_starts": 38, "screen_iter": 4, "n_polish": 4, "n_perturb": 0, "atlas": "none"}
-PREV = {"n_random_starts": 398, "n_perturb": 40, "atlas": "none"}  # the default before the atlas screen
+PREV = EARLIER_DEFAULT  # the default before the atlas screen
 ATLAS = {"atlas": "jumps", "atlas_screen": 32, "atlas_polish": 6}
 NEW = {}  # the library's default: 100 random starts, 30 perturbations, atlas screen 32/6
 NEW_LABEL = "**default**: 100 starts, 30 perturbations x 3 rounds, atlas 32/6, 2 cohort passes"
