@@ -4,7 +4,9 @@ of the miniature workflow that the tests of tests/workflow/ read."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import os
 import shutil
 import signal
@@ -12,6 +14,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -161,6 +164,35 @@ def snakemake():
     """``snakemake(workdir, *args, configfile=None, check=True, timeout=900)`` -> CompletedProcess:
     the workflow's command line in ``workdir`` with the mini config (or the given config files)."""
     return _run_snakemake
+
+
+def run_in_process(main, argv, cwd=None) -> subprocess.CompletedProcess:
+    """``main(argv)`` of a command-line module, run in this process and returned as
+    ``subprocess.run([...], capture_output=True, text=True)`` returns the program's run:
+    the exit status (an argparse usage error's SystemExit included), stdout, and stderr,
+    to which any warning not handled by the command is written under Python's default
+    filters, as a fresh interpreter would. An exception the command lets escape (the
+    program's traceback) is raised. Seconds faster than a subprocess, which each command
+    keeps one test of (its module run as a program)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.ExitStack() as stack:
+        if cwd is not None:
+            stack.enter_context(contextlib.chdir(cwd))
+        caught = stack.enter_context(warnings.catch_warnings(record=True))
+        warnings.simplefilter("default")  # then the interpreter's own ignores, which take precedence
+        for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+            warnings.filterwarnings("ignore", category=category)
+        stack.enter_context(contextlib.redirect_stdout(out))
+        stack.enter_context(contextlib.redirect_stderr(err))
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as e:
+            if isinstance(e.code, str):  # sys.exit("message"): printed, status 1
+                print(e.code, file=sys.stderr)
+            code = e.code if isinstance(e.code, int) else int(e.code is not None)
+    for w in caught:
+        err.write(warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line))
+    return subprocess.CompletedProcess(list(argv), code or 0, out.getvalue(), err.getvalue())
 
 
 def result_files(workdir, dataset: str = "mini") -> dict[str, str]:

@@ -5,8 +5,6 @@ suspicious but usable input is imported with a warning or a note."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +13,8 @@ import pytest
 
 import actiondecomp as ad
 from actiondecomp.conventions import JOINTS
+from actiondecomp.importer.cli import main as importer_main
+from conftest import run_in_process
 
 
 def write_capture(path: Path, Y: np.ndarray, rate: float = 100.0, units_suffix: str = "") -> None:
@@ -31,9 +31,8 @@ def manifest(tmp_path, rows, name="manifest.csv", encoding="utf-8"):
 
 
 def run_importer(man, out, *options):
-    return subprocess.run([sys.executable, "-m", "actiondecomp.importer", str(man), str(out), "--options-json",
-                           json.dumps({"segment": False, **dict(options)})],
-                          capture_output=True, text=True, timeout=300)
+    """The importer's command line (``python -m actiondecomp.importer``), run in this process."""
+    return run_in_process(importer_main, [man, out, "--options-json", json.dumps({"segment": False, **dict(options)})])
 
 
 def good_rows(tmp_path, jumps, n=3):

@@ -22,6 +22,8 @@ import pytest
 import actiondecomp as ad
 from actiondecomp.bundle import MARKER, BundleTargetError, is_bundle_dir, read_bundle, write_bundle
 from actiondecomp.conventions import JOINTS
+from actiondecomp.importer.cli import main as importer_main
+from conftest import run_in_process
 
 
 def write_capture(path: Path, Y: np.ndarray, time=None, rate: float = 100.0, line_end: str = "\n",
@@ -48,8 +50,14 @@ def write_manifest(folder: Path, rows, name="trials.csv") -> Path:
 
 
 def run(man, out, *args, cwd=None):
+    """The importer's command line (``python -m actiondecomp.importer``), run in this process."""
+    return run_in_process(importer_main, [man, out, *args], cwd=cwd)
+
+
+def run_program(man, out, *args):
+    """The same, as a program in its own process (a runaway import cannot take the suite with it)."""
     return subprocess.run([sys.executable, "-m", "actiondecomp.importer", str(man), str(out), *args],
-                          capture_output=True, text=True, timeout=300, cwd=cwd)
+                          capture_output=True, text=True, timeout=300)
 
 
 def snapshot(folder: Path) -> dict:
@@ -145,7 +153,7 @@ def test_time_column_in_milliseconds_is_named_as_such_with_segmentation_on(tmp_p
 def test_a_huge_target_rate_fails_at_once(tmp_path, jumps):
     man = write_manifest(tmp_path, rows_for(tmp_path, jumps))
     out = tmp_path / "out"
-    proc = run(man, out, "--option", "target_rate=1e9")
+    proc = run_program(man, out, "--option", "target_rate=1e9")
     assert_refused(proc, "target_rate 1e+09 Hz is outside 10-10000 Hz")
     assert not out.exists()
 

@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 
 import actiondecomp as ad
+from actiondecomp.stats.cli import main as calibration_main
+from conftest import run_in_process
 
 
 @pytest.mark.parametrize(
@@ -131,10 +133,20 @@ def test_linear_solve_and_jacobian_name_their_arguments():
     (["--csv", "same.csv", "--raw", "same.csv"], "--csv, --raw and --figure must be different files"),
 ], ids=["0 cohorts", "negative null cohorts", "text", "alpha", "negative seed", "jpg figure", "same file"])
 def test_calibration_cli_refuses_bad_arguments_before_any_work(tmp_path, argv, message):
-    proc = subprocess.run([sys.executable, "-m", "actiondecomp.stats", "--source", "synthetic", *argv],
+    check_refused(run_in_process(calibration_main, ["--source", "synthetic", *argv], cwd=tmp_path), message, tmp_path)
+
+
+def test_the_calibration_program_refuses_a_bad_argument_before_any_work(tmp_path):
+    """``python -m actiondecomp.stats`` as a program, in its own process."""
+    proc = subprocess.run([sys.executable, "-m", "actiondecomp.stats", "--source", "synthetic", "--alpha", "1.5"],
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    check_refused(proc, "argument --alpha: must be in (0, 1), got 1.5", tmp_path)
+
+
+def check_refused(proc, message, folder):
+    """Usage error: status 2, one error line holding message, no traceback, nothing written."""
     assert proc.returncode == 2, proc.stderr
     errors = [ln for ln in proc.stderr.splitlines() if "error:" in ln]
     assert len(errors) == 1 and message in errors[0], proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout == ""
-    assert list(tmp_path.iterdir()) == []
+    assert list(folder.iterdir()) == []
