@@ -335,8 +335,14 @@ def test_default_landing_difference_in_data(big):
 
 
 def test_decomposition_reconstructs_every_population(cohort):
+    from actiondecomp.gaussians.options import SEARCHES
+
     dmod = pytest.importorskip("actiondecomp.decompose")
-    decs = dmod.decompose_many(cohort.angles, 3, 6)
+    # the light search (calibration.search: light), 5 s instead of 34: what is tested is
+    # the simulator's trials, which the model reconstructs with any search that finds a
+    # good basin (measured on this cohort: the population-joint means of the light and
+    # the study search agree to 3 decimals, 0.996-0.998)
+    decs = dmod.decompose_many(cohort.angles, 3, 6, fit=SEARCHES["light"])
     r2 = pd.DataFrame([d.r2 for d in decs], columns=JOINTS).groupby(cohort.trials["population"]).mean()
     assert (r2.to_numpy() > 0.95).all(), r2
 
