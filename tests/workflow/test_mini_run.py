@@ -273,8 +273,11 @@ def test_manifest_run_produces_the_same_outputs(mini_run, tmp_path, snakemake):
     manifest = _write_capture_files(bundle, tmp_path / "data")
     workdir = tmp_path / "run"
     workdir.mkdir()
-    snakemake(workdir, "-j2", "--config", "dataset=mini_manifest",
-              f"ingest={{source: manifest, manifest: {manifest}, options: {{segment: false}}}}")
+    # the 30 trials in one decomposition chunk: one job instead of twelve (the chunked
+    # passes are the session's miniature run's, and params.csv does not depend on batch_size)
+    config = ["dataset=mini_manifest", "decomposition={batch_size: 30}",
+              f"ingest={{source: manifest, manifest: {manifest}, options: {{segment: false}}}}"]
+    snakemake(workdir, "-j2", "--config", *config)
     check_outputs(workdir, "mini_manifest", n_trials=30)
     # provenance: every result file, and every input capture file (the manifest and each file it lists)
     from test_provenance import check_provenance
@@ -292,6 +295,5 @@ def test_manifest_run_produces_the_same_outputs(mini_run, tmp_path, snakemake):
     df = pd.read_csv(capture)
     df.loc[5, "l_hip_deg"] += 0.5
     df.to_csv(capture, index=False, float_format="%.6f")
-    rules = rules_of(dry_run_jobs(snakemake, workdir, "dataset=mini_manifest",
-                                  f"ingest={{source: manifest, manifest: {manifest}, options: {{segment: false}}}}"))
+    rules = rules_of(dry_run_jobs(snakemake, workdir, *config))
     assert {"import_trials", "decompose_chunk", "sweep"} <= rules
