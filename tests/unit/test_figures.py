@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -115,32 +117,41 @@ def _draw_all(table, folder):
     _save(figures.plot_st1(g, class_densities(table, classes=CLASSES)), folder, "f7")
 
 
-def test_figures_are_written_and_byte_stable(table, tmp_path):
-    _draw_all(table, tmp_path / "a")
+FILES = [f"{n}.{e}" for n in ("f4", "f5", "f6", "f7") for e in ("png", "svg")]
+
+
+@pytest.fixture(scope="module")
+def drawn(table, tmp_path_factory):
+    """Figs. 4-7 drawn once in this process (PNG and SVG): their folder."""
+    folder = tmp_path_factory.mktemp("drawn") / "a"
+    _draw_all(table, folder)
+    return folder
+
+
+def test_figures_are_written_and_byte_stable(drawn, table, tmp_path):
     _draw_all(table, tmp_path / "b")
     for name in ("f4", "f5", "f6", "f7"):
-        png_a, png_b = (tmp_path / d / f"{name}.png" for d in "ab")
-        svg_a, svg_b = (tmp_path / d / f"{name}.svg" for d in "ab")
+        png_a, png_b = drawn / f"{name}.png", tmp_path / "b" / f"{name}.png"
+        svg_a, svg_b = drawn / f"{name}.svg", tmp_path / "b" / f"{name}.svg"
         assert png_a.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert png_a.read_bytes() == png_b.read_bytes(), name
         text = svg_a.read_text()
         assert "<svg" in text and "<dc:date>" not in text and "Matplotlib" not in text.split("<svg", 1)[1][:2000]
         assert svg_a.read_bytes() == svg_b.read_bytes(), name
     # only the final files: the temporary siblings were renamed away
-    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == sorted(
-        f"{n}.{e}" for n in ("f4", "f5", "f6", "f7") for e in ("png", "svg"))
+    assert sorted(p.name for p in drawn.iterdir()) == sorted(FILES)
 
 
-def test_figures_byte_stable_across_processes(tmp_path):
-    """A fresh interpreter (fresh font cache state, hash seed) draws the same bytes."""
+def test_figures_byte_stable_across_processes(drawn, tmp_path):
+    """A fresh interpreter (fresh font cache state, another hash seed) draws the bytes this process drew."""
     code = ("import sys; sys.path.insert(0, {tests!r}); from test_figures import fake_table, _draw_all; "
             "from pathlib import Path; _draw_all(fake_table(), Path(sys.argv[1]))")
-    code = code.format(tests=str(__import__("pathlib").Path(__file__).parent))
-    for d, seed in (("p1", "1"), ("p2", "2")):
-        subprocess.run([sys.executable, "-c", code, str(tmp_path / d)], check=True,
-                       env={**__import__("os").environ, "PYTHONHASHSEED": seed}, timeout=300)
-    for name in ("f4.png", "f4.svg", "f7.png", "f7.svg"):
-        assert (tmp_path / "p1" / name).read_bytes() == (tmp_path / "p2" / name).read_bytes(), name
+    code = code.format(tests=str(Path(__file__).parent))
+    seed = "2" if os.environ.get("PYTHONHASHSEED") == "1" else "1"  # not this process's
+    subprocess.run([sys.executable, "-c", code, str(tmp_path / "p")], check=True,
+                   env={**os.environ, "PYTHONHASHSEED": seed}, timeout=300)
+    for name in FILES:
+        assert (tmp_path / "p" / name).read_bytes() == (drawn / name).read_bytes(), name
 
 
 def test_fig7_footer_names_rule_and_bandwidth_range(kde_table, tmp_path):
