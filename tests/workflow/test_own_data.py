@@ -80,8 +80,6 @@ ingest:
 populations:
   order: [athletes_drop, athletes_cmj]
   classes: {{athletes_drop: drop_jumpers, athletes_cmj: cmj_jumpers}}
-decomposition:
-  batch_size: 4
 sweep:
   n_gaussians: [4, 6]
 tests:
