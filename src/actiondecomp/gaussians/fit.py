@@ -665,6 +665,7 @@ def linearise(z, tau, c_bounds=None, jacobian: str = "golub-pereyra"):
     from . import _kernels
 
     (z,), _ = check_series([z])
+    z = np.array(z, dtype=float)  # a writeable copy: a read-only one (pandas' to_numpy) is another kernel signature
     tau = np.array(tau, dtype=float)
     N, T = tau.size, z.size
     lo, hi, kaufman = _local_inputs(N, c_bounds, jacobian)
