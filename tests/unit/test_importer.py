@@ -14,6 +14,7 @@ import actiondecomp as ad
 from actiondecomp.bundle import TRIAL_COLUMNS, read_bundle
 from actiondecomp.conventions import JOINTS
 from actiondecomp.importer import ImportOptions, TrialImportError, import_manifest, main, read_trial
+from conftest import run_in_process
 from test_readers import G2392, PIG, write_c3d, write_mot
 from test_segment import cmj_capture
 
@@ -479,17 +480,15 @@ def test_cli_imports_a_population_without_a_class(tmp_path):
     data.mkdir()
     _manifest(data, [["t1", "A1", "athletes", "ok1.csv"], ["t2", "A2", "athletes", "ok2.csv"]])
     (data / "m.csv").rename(data / "trials.csv")
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONWARNINGS"}
-    r = subprocess.run([sys.executable, "-m", "actiondecomp.importer", "data/trials.csv", "data/bundle",
-                        "--option", "units=deg"], capture_output=True, text=True, env=env, cwd=tmp_path)
+    # in-process (the program in its own process: the test above), paths relative to the folder
+    r = run_in_process(main, ["data/trials.csv", "data/bundle", "--option", "units=deg"], cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "wrote 2 trial(s) to data/bundle" in r.stdout
     back = read_bundle(data / "bundle")
     assert list(back.trials["population"]) == ["athletes", "athletes"]
     assert back.trials["dev_class"].isna().all()
-    r = subprocess.run([sys.executable, "-m", "actiondecomp.importer", "data/trials.csv", "data/bundle",
-                        "--option", "units=deg", "--population-class", "athletes=adult"],
-                       capture_output=True, text=True, env=env, cwd=tmp_path)
+    r = run_in_process(main, ["data/trials.csv", "data/bundle", "--option", "units=deg",
+                              "--population-class", "athletes=adult"], cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert list(read_bundle(data / "bundle").trials["dev_class"]) == ["adult", "adult"]
 
