@@ -33,6 +33,6 @@ def test_linearise_on_a_read_only_series_reuses_the_compiled_kernel():
     linearise(z, [0.3, 0.7])
     before = set(_kernels.evaluate.signatures)
     z.flags.writeable = False
-    c, r, _ = linearise(z, [0.3, 0.7])
+    r = linearise(z, [0.3, 0.7])[1]
     assert set(_kernels.evaluate.signatures) == before
     assert np.allclose(r, linearise(z.copy(), [0.3, 0.7])[1])

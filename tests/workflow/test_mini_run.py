@@ -273,9 +273,9 @@ def test_manifest_run_produces_the_same_outputs(mini_run, tmp_path, snakemake):
     manifest = _write_capture_files(bundle, tmp_path / "data")
     workdir = tmp_path / "run"
     workdir.mkdir()
-    # the 30 trials in one decomposition chunk: one job instead of twelve (the chunked
+    # every trial in one decomposition chunk: one job instead of twelve (the chunked
     # passes are the session's miniature run's, and params.csv does not depend on batch_size)
-    config = ["dataset=mini_manifest", "decomposition={batch_size: 30}",
+    config = ["dataset=mini_manifest", f"decomposition={{batch_size: {len(bundle.trials)}}}",
               f"ingest={{source: manifest, manifest: {manifest}, options: {{segment: false}}}}"]
     snakemake(workdir, "-j2", "--config", *config)
     check_outputs(workdir, "mini_manifest", n_trials=30)

@@ -28,7 +28,8 @@ def one_class_run(tmp_path_factory, mini_config, snakemake):
     config["dataset"] = "mini_adults"
     config["simulation"]["design"] = {p: config["simulation"]["design"][p] for p in ADULTS}
     config["populations"] = {"order": ADULTS}
-    config["decomposition"]["batch_size"] = 12  # the 12 trials in one chunk: one job instead of twelve
+    # every trial in one chunk: one decomposition job instead of twelve
+    config["decomposition"]["batch_size"] = sum(n for _, n in config["simulation"]["design"].values())
     path = workdir / "one_class.yaml"
     path.write_text(json.dumps(config))
     # the config alone, not merged into the mini config (whose design lists all five populations)
