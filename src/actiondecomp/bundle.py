@@ -44,7 +44,7 @@ import numpy as np
 import pandas as pd
 
 from .conventions import JOINTS
-from .tempnames import temporary_dir
+from .tempnames import deferred_signals, temporary_dir
 
 FORMAT_VERSION = 1
 TRIAL_COLUMNS = (
@@ -188,8 +188,10 @@ def write_bundle(bundle: Bundle, path: str | os.PathLike) -> Path:
     meta = {"format_version": FORMAT_VERSION, "joints": list(JOINTS), "units": "degrees", **bundle.meta}
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = temporary_dir(path)
+    tmp = None
     try:
+        with deferred_signals():  # a SIGTERM now would leave the new folder unnamed here
+            tmp = temporary_dir(path)
         trials.to_csv(tmp / "trials.csv", index=False, lineterminator="\n")
         angles.to_csv(tmp / "angles.csv", index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
         _write_index(tmp / "angles.csv", trials, tmp / "angles.index.csv")
@@ -198,7 +200,8 @@ def write_bundle(bundle: Bundle, path: str | os.PathLike) -> Path:
         (tmp / "bundle.json").write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
         _replace_dir(tmp, path)
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
         raise
     return path
 
@@ -210,14 +213,17 @@ def _replace_dir(new: Path, path: Path) -> None:
         os.replace(new, path)
         return
     check_bundle_target(path)
-    old = temporary_dir(path, old=True)
-    os.replace(path, old / path.name)  # a rename: nothing is deleted before the new bundle is in place
-    try:
-        os.replace(new, path)
-    except BaseException:
-        os.replace(old / path.name, path)
-        shutil.rmtree(old, ignore_errors=True)
-        raise
+    # the two renames are not interrupted: a SIGTERM between them would leave the
+    # previous bundle in the "old" folder that the next write deletes as stale
+    with deferred_signals():
+        old = temporary_dir(path, old=True)
+        os.replace(path, old / path.name)  # a rename: nothing is deleted before the new bundle is in place
+        try:
+            os.replace(new, path)
+        except BaseException:
+            os.replace(old / path.name, path)
+            shutil.rmtree(old, ignore_errors=True)
+            raise
     shutil.rmtree(old, ignore_errors=True)
 
 

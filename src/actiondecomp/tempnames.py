@@ -22,19 +22,27 @@ listed.
 `tempfile` creates files 0600 and folders 0700; the temporaries here are
 given the modes ``open``/``mkdir`` would give (0666 / 0777 without the umask's
 bits), so colleagues sharing a results folder can read the outputs.
+
+A temporary is created inside `deferred_signals`: SIGTERM (what Snakemake sends its
+jobs when it is interrupted) or Ctrl-C arriving between the file's creation and the
+writer's cleanup block taking charge of it would otherwise unwind past both and
+leave the temporary behind.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
+import signal
 import stat
 import tempfile
+import threading
 from pathlib import Path
 
-__all__ = ["TAG", "OLD_TAG", "current_umask", "temporary_file", "temporary_dir", "stale_temporaries",
-           "remove_temporary"]
+__all__ = ["TAG", "OLD_TAG", "current_umask", "deferred_signals", "temporary_file", "temporary_dir",
+           "stale_temporaries", "remove_temporary"]
 
 TAG = "actiondecomp-tmp"
 OLD_TAG = "actiondecomp-old"
@@ -55,6 +63,38 @@ def current_umask() -> int:
     old = os.umask(0o022)
     os.umask(old)
     return old
+
+
+@contextlib.contextmanager
+def deferred_signals(signums=(signal.SIGTERM, signal.SIGINT)):
+    """Hold SIGTERM and SIGINT back while the block runs, then hand them to the handlers
+    that were in place before it, as if they had arrived just after it.
+
+    Python runs signal handlers in the main thread only, so off the main thread
+    nothing can interrupt the block and nothing is changed.  A signal whose previous
+    disposition was the default is raised again with that default restored (the
+    process ends as it would have); an ignored one stays ignored.
+
+    Use it around ``tmp = temporary_file(...)`` so that ``tmp`` is bound before a
+    handler that unwinds the program (`actiondecomp.pipeline.run_script`'s SIGTERM,
+    Python's KeyboardInterrupt) can run.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in signums}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for s in dict.fromkeys(pending):
+            handler = previous[s]
+            if callable(handler):
+                handler(s, None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(s)
 
 
 def temporary_file(path: str | os.PathLike) -> Path:

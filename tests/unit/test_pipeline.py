@@ -7,11 +7,13 @@ from __future__ import annotations
 import errno
 import hashlib
 import json
+import os
 import re
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -19,6 +21,7 @@ import pandas as pd
 import pytest
 
 from actiondecomp import pipeline as ws
+from actiondecomp import tempnames
 from actiondecomp.importer.manifest import manifest_files
 from actiondecomp.pipeline import io as pipeline_io
 from actiondecomp.pipeline import runner as pipeline_runner
@@ -216,6 +219,70 @@ def test_sigterm_during_a_write_deletes_the_temporary(tmp_path):
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=60) == 128 + signal.SIGTERM
     assert sorted(p.name for p in tmp_path.iterdir()) == ["job.log"]
+
+
+@pytest.fixture
+def sigterm_unwinds():
+    """The job runner's SIGTERM handler (unwind like an exception) in place for one test."""
+    assert threading.current_thread() is threading.main_thread(), "signal handlers need the main thread"
+    previous = signal.signal(signal.SIGTERM, pipeline_runner._terminate)
+    yield
+    signal.signal(signal.SIGTERM, previous)
+
+
+def _sigterm_first(real):
+    """``real`` preceded by a SIGTERM to this process, which Python handles at once."""
+    def call(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        return real(*args, **kwargs)
+    return call
+
+
+def test_a_sigterm_while_the_temporary_is_created_still_deletes_it(tmp_path, monkeypatch, sigterm_unwinds):
+    # the window the subprocess test above can only hit by chance: the temporary exists
+    # but atomic_path's cleanup has not taken charge of it yet
+    monkeypatch.setattr(tempnames.os, "fchmod", _sigterm_first(tempnames.os.fchmod))
+    with pytest.raises(SystemExit) as exit_:
+        with ws.atomic_path(tmp_path / "comparison.png") as tmp:
+            tmp.write_text("half")
+    assert exit_.value.code == 128 + signal.SIGTERM
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_sigterm_while_a_bundle_replaces_another_leaves_one_in_place(tmp_path, monkeypatch, sigterm_unwinds):
+    # between the two renames the target holds no bundle: a signal there must wait
+    import numpy as np
+
+    from actiondecomp import bundle as bundle_module
+
+    def bundle(n):
+        trials = pd.DataFrame({"trial_id": [f"t{i}" for i in range(n)], "participant": "p0",
+                               "population": "adult_male", "dev_class": "adult", "sex": "M", "age": 21.0,
+                               "frame_rate": 100.0, "n_frames": 4, "source": "test", "notes": ""})
+        return bundle_module.Bundle(trials, [np.zeros((4, 6))] * n, None, {"producer": "test"})
+
+    target = tmp_path / "trials"
+    bundle_module.write_bundle(bundle(3), target)
+    monkeypatch.setattr(bundle_module.os, "replace", _sigterm_first(bundle_module.os.replace))
+    with pytest.raises(SystemExit):
+        bundle_module.write_bundle(bundle(5), target)
+    assert len(bundle_module.read_bundle(target).trials) == 5
+
+
+def test_deferred_signals_hands_a_signal_to_the_handler_after_the_block(monkeypatch):
+    assert threading.current_thread() is threading.main_thread()
+    seen = []
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(("handled", signum)))
+    try:
+        with tempnames.deferred_signals():
+            os.kill(os.getpid(), signal.SIGTERM)
+            os.kill(os.getpid(), signal.SIGTERM)
+            seen.append("block ended")
+        assert seen == ["block ended", ("handled", signal.SIGTERM)]
+        os.kill(os.getpid(), signal.SIGTERM)  # the handler is back in place
+        assert seen[-1] == ("handled", signal.SIGTERM) and len(seen) == 3
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 # ------------------------------------------------------------- argument checks, one line each
