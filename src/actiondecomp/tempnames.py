@@ -83,7 +83,9 @@ def deferred_signals(signums=(signal.SIGTERM, signal.SIGINT)):
         yield
         return
     pending: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in signums}
+    # a handler installed outside Python (getsignal gives None) cannot be put back: left alone
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum))
+                for s in signums if signal.getsignal(s) is not None}
     try:
         yield
     finally:

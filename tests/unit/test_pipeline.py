@@ -285,6 +285,20 @@ def test_deferred_signals_hands_a_signal_to_the_handler_after_the_block(monkeypa
         signal.signal(signal.SIGTERM, previous)
 
 
+def test_a_ctrl_c_held_back_still_interrupts_after_the_block():
+    assert threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    reached = []
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with tempnames.deferred_signals():
+                os.kill(os.getpid(), signal.SIGINT)
+                reached.append("end of the block")
+        assert reached == ["end of the block"]
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 # ------------------------------------------------------------- argument checks, one line each
 
 @pytest.mark.parametrize("call, message", [
