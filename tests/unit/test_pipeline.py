@@ -230,10 +230,15 @@ def sigterm_unwinds():
     signal.signal(signal.SIGTERM, previous)
 
 
-def _sigterm_first(real):
-    """``real`` preceded by a SIGTERM to this process, which Python handles at once."""
+def _sigterm_first(real, under=None):
+    """``real`` preceded by a SIGTERM to this process, which Python handles at once: for
+    calls of the test's own thread whose first argument is a path under ``under`` (any
+    path if None: fchmod's is a descriptor), so that the patch of the whole ``os`` module
+    cannot hit another caller."""
     def call(*args, **kwargs):
-        os.kill(os.getpid(), signal.SIGTERM)
+        mine = threading.current_thread() is threading.main_thread()
+        if mine and (under is None or Path(args[0]).is_relative_to(under)):
+            os.kill(os.getpid(), signal.SIGTERM)
         return real(*args, **kwargs)
     return call
 
@@ -263,7 +268,7 @@ def test_a_sigterm_while_a_bundle_replaces_another_leaves_one_in_place(tmp_path,
 
     target = tmp_path / "trials"
     bundle_module.write_bundle(bundle(3), target)
-    monkeypatch.setattr(bundle_module.os, "replace", _sigterm_first(bundle_module.os.replace))
+    monkeypatch.setattr(bundle_module.os, "replace", _sigterm_first(bundle_module.os.replace, under=tmp_path))
     with pytest.raises(SystemExit):
         bundle_module.write_bundle(bundle(5), target)
     assert len(bundle_module.read_bundle(target).trials) == 5
