@@ -248,7 +248,10 @@ def summarise(args, wall=None):
                 f"{_cell(null_st)} | {_cell(eff_st)} |")
 
     def st_row(label, test, params, level_fn):
-        omni = st[(st["contrast"] == "omnibus") & (st["test"] == test) & st["parameter"].isin(params)]
+        # the tests on all trials: calibration_batch also tests the unambiguous fits alone
+        # (subset "unambiguous"), which is another analysis, not another parameter
+        every = st[st["subset"] == "all"] if "subset" in st.columns else st
+        omni = every[(every["contrast"] == "omnibus") & (every["test"] == test) & every["parameter"].isin(params)]
         rej = {m: omni[omni["mode"] == m].groupby("seed")["p"].min() < level_fn(len(params))
                for m in ("null", "effect")}
         return (f"| {label} | {_cell(rej['null'])} | {_cell(rej['effect'])} | "
@@ -272,8 +275,7 @@ def summarise(args, wall=None):
         "",
         "`python benchmarks/bench_spm_calibration.py "
         f"--n-null {n_null} --n-effect {n_eff} --n-st {n_st_null} --n-posthoc {n_null_pairs}`"
-        + (f", {wall / 60:.1f} min wall with {args.workers} processes under nice -n 10 on the 2-core "
-           "machine (shared)." if wall else "."),
+        + (f", {wall / 60:.1f} min wall with {args.workers} processes on {os.cpu_count()} cores." if wall else "."),
         "",
         "| method | FPR, null cohorts | power, effect cohorts | n null / n effect | FPR, ST cohorts | "
         "power, ST cohorts |",
@@ -288,8 +290,8 @@ def summarise(args, wall=None):
     lines.append(spm_row("SPM{t} pairs of z_1, any of the 3 (Sidak over the pairs)", ["z_1"], pairs, sidak))
     lines.append(spm_row("SPM{t} pairs of L knee flexion, any of the 3 (Sidak over the pairs)", ["l_knee"],
                          pairs, sidak))
-    for test, label in (("mixedlm_wald", "mixed model Wald F"), ("kruskal_wallis_participants",
-                                                                  "Kruskal-Wallis, participant means")):
+    for test, label in (("mixedlm_wald", "mixed model Wald F (all trials)"), ("kruskal_wallis_participants",
+                                                                  "Kruskal-Wallis, participant means (all trials)")):
         for p in ("c_1_2", "c_1_6"):
             lines.append(st_row(f"{label}, {p}", test, [p], one))
         lines.append(st_row(f"{label}, c_1_2 or c_1_6 (Sidak over the 2)", test, ["c_1_2", "c_1_6"], sidak))
