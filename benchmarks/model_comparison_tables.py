@@ -28,11 +28,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _provenance import REPO, results_header  # noqa: E402
 
 from actiondecomp.bundle import read_bundle  # noqa: E402
-from actiondecomp.models import load_model_fits  # noqa: E402
+from actiondecomp.models import ORDER_SYMBOL, load_model_fits  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "model_comparison_tables.md"
 FIGURE = REPO / "docs" / "figures" / "model_comparison.png"
-LABEL = {"gaussian_fixed": "N", "gaussian_free": "N", "fourier": "K", "bspline": "n", "pca": "k"}
 # the error table's rows: each model near the paper's 54 parameters per trial, and PCA's ceiling
 ERROR_ROWS = [("gaussian_fixed", 6), ("gaussian_free", 4), ("fourier", 5), ("fourier", 6), ("bspline", 12),
               ("pca", 3)]
@@ -47,7 +46,7 @@ def _count(x: float) -> str:
 def reconstruction_table(summary: pd.DataFrame) -> list[str]:
     lines = ["| model | order | params / trial | R² mean | SD | 5th pct | min |", "|---|---|---|---|---|---|---|"]
     for r in summary.itertuples():
-        lines.append(f"| {r.model} | {LABEL.get(r.model, 'order')} = {r.order} | {_count(r.n_params)} | {r.r2_mean:.4f} | "
+        lines.append(f"| {r.model} | {ORDER_SYMBOL[r.model]} = {r.order} | {_count(r.n_params)} | {r.r2_mean:.4f} | "
                      f"{r.r2_sd:.4f} | {r.r2_p05:.4f} | {r.r2_min:.4f} |")
     return lines
 
@@ -76,7 +75,7 @@ def error_table(phase: pd.DataFrame, fits: dict, angles, truth: pd.DataFrame, su
         total = p["sse"].sum()
         n_params = _count(summary[(summary["model"] == model) & (summary["order"] == order)]["n_params"].iloc[0])
         ev = event_sse(angles, truth, fits[(model, order)])
-        lines.append(f"| {model} {LABEL[model]} = {order} | {n_params} | {total / 1e3:.0f} | {edge / 1e3:.0f} | "
+        lines.append(f"| {model} {ORDER_SYMBOL[model]} = {order} | {n_params} | {total / 1e3:.0f} | {edge / 1e3:.0f} | "
                      f"{(total - edge) / 1e3:.0f} | {ev / 1e3:.0f} |")
     return lines
 

@@ -23,10 +23,10 @@ listed.
 given the modes ``open``/``mkdir`` would give (0666 / 0777 without the umask's
 bits), so colleagues sharing a results folder can read the outputs.
 
-A temporary is created inside `deferred_signals`: SIGTERM (what Snakemake sends its
-jobs when it is interrupted) or Ctrl-C arriving between the file's creation and the
-writer's cleanup block taking charge of it would otherwise unwind past both and
-leave the temporary behind.
+`atomic_file` is the one atomic write of a file: it creates the temporary inside
+`deferred_signals`, because SIGTERM (what Snakemake sends its jobs when it is
+interrupted) or Ctrl-C arriving between the file's creation and the cleanup block
+taking charge of it would otherwise unwind past both and leave the temporary behind.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["TAG", "OLD_TAG", "current_umask", "deferred_signals", "temporary_file", "temporary_dir",
-           "stale_temporaries", "remove_temporary"]
+__all__ = ["TAG", "OLD_TAG", "current_umask", "deferred_signals", "atomic_file", "temporary_file",
+           "temporary_dir", "stale_temporaries", "remove_temporary"]
 
 TAG = "actiondecomp-tmp"
 OLD_TAG = "actiondecomp-old"
@@ -75,9 +75,9 @@ def deferred_signals(signums=(signal.SIGTERM, signal.SIGINT)):
     disposition was the default is raised again with that default restored (the
     process ends as it would have); an ignored one stays ignored.
 
-    Use it around ``tmp = temporary_file(...)`` so that ``tmp`` is bound before a
-    handler that unwinds the program (`actiondecomp.pipeline.run_script`'s SIGTERM,
-    Python's KeyboardInterrupt) can run.
+    `atomic_file` uses it around ``tmp = temporary_file(...)``, so that ``tmp`` is bound
+    before a handler that unwinds the program (`actiondecomp.pipeline.run_script`'s
+    SIGTERM, Python's KeyboardInterrupt) can run.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -97,6 +97,21 @@ def deferred_signals(signums=(signal.SIGTERM, signal.SIGINT)):
                 handler(s, None)
             elif handler == signal.SIG_DFL:
                 signal.raise_signal(s)
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | os.PathLike):
+    """Yield a new temporary sibling of ``path`` (`temporary_file`); rename it to ``path``
+    when the block succeeds, delete it otherwise (``path`` then stays as it was)."""
+    tmp = None
+    try:
+        with deferred_signals():  # a signal now would leave the new temporary unnamed here
+            tmp = temporary_file(path)
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp is not None and tmp.exists():
+            tmp.unlink()
 
 
 def temporary_file(path: str | os.PathLike) -> Path:

@@ -274,7 +274,7 @@ def test_a_sigterm_while_a_bundle_replaces_another_leaves_one_in_place(tmp_path,
     assert len(bundle_module.read_bundle(target).trials) == 5
 
 
-def test_deferred_signals_hands_a_signal_to_the_handler_after_the_block(monkeypatch):
+def test_deferred_signals_hands_a_signal_to_the_handler_after_the_block():
     assert threading.current_thread() is threading.main_thread()
     seen = []
     previous = signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(("handled", signum)))

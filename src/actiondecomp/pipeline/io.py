@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..bundle import BUNDLE_FILES
-from ..tempnames import deferred_signals, remove_temporary, stale_temporaries, temporary_file
+from ..tempnames import atomic_file, remove_temporary, stale_temporaries
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "FLOAT_FORMAT", "write_csv", "read_table", "write_text",
            "write_json", "FIGURE_METADATA", "FIGURE_RC", "save_figure"]
@@ -70,15 +70,8 @@ def atomic_path(path: str | os.PathLike):
     path = _check_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(path)
-    tmp = None
-    try:
-        with deferred_signals():  # a SIGTERM now would leave the new temporary unnamed here
-            tmp = temporary_file(path)
+    with atomic_file(path) as tmp:
         yield tmp
-        os.replace(tmp, path)
-    finally:
-        if tmp is not None and tmp.exists():
-            tmp.unlink()
 
 
 # %.10g keeps every digit that matters for R^2 and the ST parameters while making

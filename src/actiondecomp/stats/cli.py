@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..gaussians.options import SEARCHES
-from ..tempnames import deferred_signals, temporary_file
+from ..tempnames import atomic_file
 from .calibration import calibration_batch
 from .plot import SAVE_RC, plot_calibration
 from .rates import summarise_calibration
@@ -69,15 +68,8 @@ def _figure_path(text: str) -> Path:
 def _atomic(path: Path):
     """A temporary sibling of ``path`` renamed into place when the block succeeds."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = None
-    try:
-        with deferred_signals():  # a Ctrl-C now would leave the new temporary unnamed here
-            tmp = temporary_file(path)
-        yield Path(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_file(path) as tmp:
+        yield tmp
 
 
 def _save_figure(fig, path: Path) -> None:
