@@ -225,33 +225,37 @@ def _chol_factor_free(A, free, n, L, idx):
 
 
 @njit(cache=True, fastmath=FM)
-def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, phi, dphi, c, free, r, J, work):
+def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, phi, dphi, c, free, r, J, work):
     """Basis, bounded linear solve, residual and (optionally) the VP Jacobian J (N, T)
-    = d r / d tau (row l for tau_l). Returns 0.5 * SSR."""
-    _basis(tau, T, sigma, N, phi, dphi)
+    = d r / d tau (row l for tau_l). Returns 0.5 * SSR.
+
+    refit False: phi, dphi, c, free, r and work.A already hold the linear fit at tau
+    (an evaluation just made), so only the Jacobian is computed; returns 0."""
     A = work.A
-    b = work.b
-    for a in range(N):
-        s = 0.0
-        for i in range(T):
-            s += phi[a, i] * z[i]
-        b[a] = s
-        for bc in range(a + 1):
+    cost = 0.0
+    if refit:
+        _basis(tau, T, sigma, N, phi, dphi)
+        b = work.b
+        for a in range(N):
             s = 0.0
             for i in range(T):
-                s += phi[a, i] * phi[bc, i]
-            A[a, bc] = s
-            A[bc, a] = s
-    bvls(A, b, lo, hi, N, c, free, work.wf, work.wi, work.wb)
-    cost = 0.0
-    for i in range(T):
-        r[i] = z[i]
-    for a in range(N):
-        ca = c[a]
+                s += phi[a, i] * z[i]
+            b[a] = s
+            for bc in range(a + 1):
+                s = 0.0
+                for i in range(T):
+                    s += phi[a, i] * phi[bc, i]
+                A[a, bc] = s
+                A[bc, a] = s
+        bvls(A, b, lo, hi, N, c, free, work.wf, work.wi, work.wb)
         for i in range(T):
-            r[i] -= phi[a, i] * ca
-    for i in range(T):
-        cost += r[i] * r[i]
+            r[i] = z[i]
+        for a in range(N):
+            ca = c[a]
+            for i in range(T):
+                r[i] -= phi[a, i] * ca
+        for i in range(T):
+            cost += r[i] * r[i]
     if want_jac:
         L = work.L
         idx = work.wi
@@ -344,7 +348,8 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
     4 damping limit); here the gtol test is max |g| <= gtol ||r||^2."""
     phi, dphi, c, free, r, J = work.phi, work.dphi, work.c, work.free, work.r, work.J
     phn, dphn, cn, frn, rn, Jn = work.phn, work.dphn, work.cn, work.frn, work.rn, work.Jn
-    cost = evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), phi, dphi, c, free, r, J, work)
+    cost = evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(True), phi, dphi, c, free, r, J,
+                    work)
     tn = work.tn
     g = work.g
     H = work.H
@@ -356,19 +361,22 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
     nu = 2.0
     it = 0
     status = 0
+    moved = True  # g and H are recomputed only when the point moved (a rejected step keeps them)
     while it < max_iter:
         it += 1
-        for a in range(N):
-            s = 0.0
-            for i in range(T):
-                s += J[a, i] * r[i]
-            g[a] = s
-            for bc in range(a + 1):
+        if moved:
+            moved = False
+            for a in range(N):
                 s = 0.0
                 for i in range(T):
-                    s += J[a, i] * J[bc, i]
-                H[a, bc] = s
-                H[bc, a] = s
+                    s += J[a, i] * r[i]
+                g[a] = s
+                for bc in range(a + 1):
+                    s = 0.0
+                    for i in range(T):
+                        s += J[a, i] * J[bc, i]
+                    H[a, bc] = s
+                    H[bc, a] = s
         gmax = 0.0
         dmax = 1e-300
         for a in range(N):
@@ -396,7 +404,8 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
             tn[a] = min(max(tau[a] + step[a], 0.0), 1.0)
             step[a] = tn[a] - tau[a]
             smax = max(smax, abs(step[a]))
-        costn = evaluate(z, T, N, sigma, tn, lo, hi, kaufman, np.bool_(False), phn, dphn, cn, frn, rn, Jn, work)
+        costn = evaluate(z, T, N, sigma, tn, lo, hi, kaufman, np.bool_(False), np.bool_(True), phn, dphn, cn, frn, rn,
+                         Jn, work)
         # predicted reduction of the Gauss-Newton model along the clipped step
         pred = 0.0
         for a in range(N):
@@ -409,9 +418,20 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
             lam *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0
             small = actual <= ftol * cost
+            # the trial's linear fit is the new point's: keep it, and add only its Jacobian
             for a in range(N):
                 tau[a] = tn[a]
-            cost = evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), phi, dphi, c, free, r, J, work)
+                c[a] = cn[a]
+                free[a] = frn[a]
+                for i in range(T):
+                    phi[a, i] = phn[a, i]
+                    dphi[a, i] = dphn[a, i]
+            for i in range(T):
+                r[i] = rn[i]
+            cost = costn
+            moved = True
+            evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(False), phi, dphi, c, free, r, J,
+                     work)
             if small:
                 status = 2
                 break
@@ -667,8 +687,8 @@ def _pool_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin
         z = Z[p, :T]
         w = make_work(T, N)
         cc = np.empty(N)
-        cost = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), w.phi, w.dphi, w.c, w.free, w.r,
-                        w.J, w)
+        cost = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), np.bool_(True), w.phi, w.dphi,
+                        w.c, w.free, w.r, w.J, w)
         for j in range(N):
             c_out[p, j] = w.c[j]
         g = group[p]
@@ -679,8 +699,8 @@ def _pool_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin
         if M > 0:
             lin = np.empty(M)
             for m in range(M):
-                lin[m] = evaluate(z, T, N, sigmas[p], pool[a + m], lo, hi, kaufman, np.bool_(False), w.phi, w.dphi, w.c,
-                                  w.free, w.r, w.J, w)
+                lin[m] = evaluate(z, T, N, sigmas[p], pool[a + m], lo, hi, kaufman, np.bool_(False), np.bool_(True),
+                                  w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
             order = np.argsort(lin)
             L = min(lin_keep, M)
             taus = np.empty((L, N))
@@ -751,8 +771,8 @@ def _cost_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, cost_out):
         p = owners[q]
         T = Ts[p]
         w = make_work(T, N)
-        cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], tau0[q], lo, hi, np.bool_(False), np.bool_(False), w.phi, w.dphi, w.c,
-                               w.free, w.r, w.J, w)
+        cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], tau0[q], lo, hi, np.bool_(False), np.bool_(False),
+                               np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
 
 
 @njit(cache=True, nogil=True, fastmath=FM)
@@ -762,8 +782,8 @@ def _evaluate_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, tau, c_out, cost_out):
     for p in range(r0, r1):
         T = Ts[p]
         w = make_work(T, N)
-        cost_out[p] = evaluate(Z[p, :T], T, N, sigmas[p], tau[p], lo, hi, np.bool_(False), np.bool_(False), w.phi, w.dphi, w.c,
-                               w.free, w.r, w.J, w)
+        cost_out[p] = evaluate(Z[p, :T], T, N, sigmas[p], tau[p], lo, hi, np.bool_(False), np.bool_(False),
+                               np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
         for j in range(N):
             c_out[p, j] = w.c[j]
 

@@ -670,6 +670,6 @@ def linearise(z, tau, c_bounds=None, jacobian: str = "golub-pereyra"):
     N, T = tau.size, z.size
     lo, hi, kaufman = _local_inputs(N, c_bounds, jacobian)
     w = _kernels.make_work(T, N)
-    _kernels.evaluate(z, T, N, gaussian_widths(T, N), tau, lo, hi, kaufman, True,
+    _kernels.evaluate(z, T, N, gaussian_widths(T, N), tau, lo, hi, kaufman, True, True,
                        w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
     return w.c.copy(), w.r.copy(), w.J.T.copy()
