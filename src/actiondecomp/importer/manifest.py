@@ -33,7 +33,6 @@ import hashlib
 import io
 import math
 import os
-import stat
 from pathlib import Path
 
 import pandas as pd
