@@ -20,7 +20,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 35  # 33 and 36 s wall on fresh clones of an idle machine
+EXPECTED_SECONDS = 35  # 33-36 s wall on fresh clones of an idle machine; 42 s at 01cdd81 (a slower day)
 
 
 def compile_kernels() -> float:
