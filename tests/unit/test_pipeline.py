@@ -133,6 +133,41 @@ class FakeJob:
         self.rule = rule
 
 
+class SnakemakeJob(FakeJob):
+    """A stand-in that is, to run_script, Snakemake's own job object."""
+
+
+SnakemakeJob.__module__ = "snakemake.iocontainers"  # where snakemake.script.Snakemake is defined
+
+
+def test_only_a_snakemake_job_freezes_the_collector_and_its_outputs_are_written(tmp_path):
+    import gc
+
+    def main(smk):
+        made.append([smk.rule])  # an object made by the job that outlives it
+        ws.write_csv(pd.DataFrame({"a": [1.0]}), smk.output[0])
+
+    def collected(obj) -> bool:  # frozen objects are outside every generation
+        return any(o is obj for o in gc.get_objects())
+
+    gc.unfreeze()
+    out = tmp_path / "r2.csv"
+    made = []
+    # a caller that goes on (here, this test) keeps its collector as it was
+    pipeline_runner.run_script(FakeJob(tmp_path, outputs=[out]), main)
+    assert gc.get_freeze_count() == 0 and collected(made[0])
+    out.unlink()
+    try:
+        # in a job's own process, what was there before main and what main made are frozen
+        made.clear()
+        pipeline_runner.run_script(SnakemakeJob(tmp_path, outputs=[out]), main)
+        assert gc.get_freeze_count() > 0 and not collected(made[0])
+    finally:
+        gc.unfreeze()
+    assert collected(made[0])
+    assert pd.read_csv(out)["a"].tolist() == [1.0]
+
+
 def no_space(*args, **kwargs):
     raise OSError(errno.ENOSPC, "No space left on device", str(args[-1]) if args else None)
 

@@ -46,7 +46,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from ..conventions import JOINTS
 
@@ -361,6 +360,8 @@ def fill_gaps(x: np.ndarray, runs: list[tuple[int, int]]) -> np.ndarray:
     ok = np.isfinite(x)
     if ok.sum() < 2:
         raise ValueError("fewer than 2 finite samples to interpolate from")
+    from scipy.interpolate import PchipInterpolator  # ~0.2 s to import; only the import steps need it
+
     f = PchipInterpolator(t[ok], x[ok], extrapolate=False)
     for a, b in runs:
         x[a:b] = f(t[a:b])
@@ -385,4 +386,6 @@ def resample(y: np.ndarray, source_rate: float, target_rate: float) -> np.ndarra
     n = int(np.floor(duration * target_rate + 1e-6)) + 1
     t_in = np.arange(len(y)) / source_rate
     t_out = np.minimum(np.arange(n) / target_rate, t_in[-1])
+    from scipy.interpolate import PchipInterpolator
+
     return PchipInterpolator(t_in, y, axis=0)(t_out)

@@ -9,6 +9,12 @@ code (`system_error_line`: any OSError, e.g. disk full, quota, read-only file
 system, permission denied, the file-size limit; out of memory), even when the log itself can no longer be written.
 Anything else is a bug: its traceback goes to the log.
 
+In a Snakemake job (``smk`` Snakemake's own object) the process ends with the
+script, so the garbage collector's objects are frozen before ``main`` and after
+it (`gc.freeze`): the full collections no longer walk every imported module,
+and the interpreter's collections at exit, ~0.3 s a job with numba, scipy or
+pandas loaded, have nothing to walk.
+
 Before ``main`` runs, temporaries an earlier, killed run of the job left
 beside its outputs are deleted (`remove_stale_temporaries`); SIGTERM (what
 Snakemake sends its jobs when it is interrupted) unwinds the job like an
@@ -18,6 +24,7 @@ exception, so a write in progress deletes its temporary.
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import os
 import signal
@@ -74,6 +81,9 @@ def run_script(smk, main) -> None:
     log_path = smk.log[0] if len(smk.log) else os.devnull
     real_stderr = sys.stderr
     rule = getattr(smk, "rule", "job")
+    # Snakemake's own job object: this process is the job's and ends with the script (a
+    # caller that goes on, e.g. a test with a stand-in object, keeps its collector as it was)
+    job_process = type(smk).__module__.partition(".")[0] == "snakemake"
     try:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
         for out in getattr(smk, "output", ()):
@@ -96,6 +106,10 @@ def run_script(smk, main) -> None:
             warnings.simplefilter("default")
             logging.captureWarnings(True)
             try:
+                if job_process:
+                    # what the script imported stays for the life of the job: frozen, the
+                    # collector no longer walks it at every full collection
+                    gc.freeze()
                 main(smk)
             except BAD_INPUT as exc:
                 msg = error_line(exc)
@@ -124,6 +138,11 @@ def run_script(smk, main) -> None:
             if not code:
                 _print(f"{rule}: {system_error_line(exc) or error_line(exc)} ({log_path})", real_stderr)
                 code = 1
+    if job_process:
+        # The job ends with this function, every output written and closed: frozen, what
+        # it made is no longer walked by the full collections the interpreter runs at exit
+        # (~0.3 s a job once numba, scipy or pandas are loaded; measured)
+        gc.freeze()
     if code:
         sys.exit(code)
 
