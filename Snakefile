@@ -32,3 +32,12 @@ rule all:
     default_target: True
     input:
         all_targets(),
+
+
+# Snakemake's process lives as long as the run, and what parsing the workflow made
+# (rules, config, the modules they import) lives with it: frozen, the garbage
+# collector's full collections leave it out (a dry run of the miniature workflow
+# 1.75 s instead of 2.5, measured)
+import gc
+
+gc.freeze()
