@@ -5,6 +5,7 @@ of the miniature workflow that the tests of tests/workflow/ read."""
 from __future__ import annotations
 
 import contextlib
+import gc
 import hashlib
 import io
 import os
@@ -244,3 +245,9 @@ def jumps():
     return ad.simulate_cohort(seed=5, design={"adult_male": (2, 2), "dcd_child": (1, 2)}).angles
 
 
+
+
+def pytest_collection_finish(session):
+    # every test module and what it imports lives for the session: frozen, the garbage
+    # collector's full collections leave it out
+    gc.freeze()
