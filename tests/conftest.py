@@ -246,7 +246,6 @@ def jumps():
 
 
 
-
 def pytest_collection_finish(session):
     # every test module and what it imports lives for the session: frozen, the garbage
     # collector's full collections leave it out
