@@ -245,7 +245,6 @@ def jumps():
     return ad.simulate_cohort(seed=5, design={"adult_male": (2, 2), "dcd_child": (1, 2)}).angles
 
 
-
 def pytest_collection_finish(session):
     # every test module and what it imports lives for the session: frozen, the garbage
     # collector's full collections leave it out
