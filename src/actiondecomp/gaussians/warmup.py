@@ -20,7 +20,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 35  # 33-36 s wall on fresh clones of an idle machine; 42 s at 01cdd81 (a slower day)
+EXPECTED_SECONDS = 40  # 33-45 s wall on fresh clones of an idle machine (42 s at 01cdd81 and at 93a4602)
 
 
 def compile_kernels() -> float:
