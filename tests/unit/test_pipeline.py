@@ -143,28 +143,25 @@ SnakemakeJob.__module__ = "snakemake.iocontainers"  # where snakemake.script.Sna
 def test_only_a_snakemake_job_freezes_the_collector_and_its_outputs_are_written(tmp_path):
     import gc
 
-    def main(smk):
-        made.append([smk.rule])  # an object made by the job that outlives it
-        ws.write_csv(pd.DataFrame({"a": [1.0]}), smk.output[0])
-
     def collected(obj) -> bool:  # frozen objects are outside every generation
         return any(o is obj for o in gc.get_objects())
 
-    gc.unfreeze()
+    def main(smk):
+        before.append(collected(earlier))
+        made.append([smk.rule])  # an object made by the job that outlives it
+        ws.write_csv(pd.DataFrame({"a": [1.0]}), smk.output[0])
+
     out = tmp_path / "r2.csv"
-    made = []
+    before, made = [], []
+    earlier = [None]  # made before the job starts
     # a caller that goes on (here, this test) keeps its collector as it was
     pipeline_runner.run_script(FakeJob(tmp_path, outputs=[out]), main)
-    assert gc.get_freeze_count() == 0 and collected(made[0])
+    assert before == [True] and collected(made[-1])
     out.unlink()
-    try:
-        # in a job's own process, what was there before main and what main made are frozen
-        made.clear()
-        pipeline_runner.run_script(SnakemakeJob(tmp_path, outputs=[out]), main)
-        assert gc.get_freeze_count() > 0 and not collected(made[0])
-    finally:
-        gc.unfreeze()
-    assert collected(made[0])
+    # in a job's own process, what was there before main and what main made are frozen
+    earlier = [None]
+    pipeline_runner.run_script(SnakemakeJob(tmp_path, outputs=[out]), main)
+    assert before[-1] is False and not collected(made[-1])
     assert pd.read_csv(out)["a"].tolist() == [1.0]
 
 
