@@ -9,17 +9,31 @@ STAMP := $(VENV)/.installed
 
 .PHONY: reproduce test test-unit test-cluster bench clean kernels
 
+BYTECODE := $(VENV)/.bytecode
+
+# pip installs without byte-compiling (--no-compile): its own compilation of every
+# installed module ran on one core for ~45 s of the ~80 s set-up. The `kernels` step
+# byte-compiles them instead (below).
 $(STAMP): pyproject.toml
-	@echo "== set-up: a virtual environment with the pinned packages (.venv; once, 1-3 min)"
+	@echo "== set-up: a virtual environment with the pinned packages (.venv; once, ~1 min)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet --no-compile -e '.[test]'
+	rm -f $(BYTECODE)
 	touch $(STAMP)
 
 # The numba fit kernels compiled once into their cache (src/actiondecomp/gaussians/__pycache__),
-# with a one-line message; warm, this only loads the cache (~2 s)
+# with a one-line message; warm, this only loads the cache (~2 s). After a (re)install, the
+# installed packages and src/ are byte-compiled beside it, on the other core (compileall -j 0):
+# imports then read .pyc files even where PYTHONDONTWRITEBYTECODE keeps Python from writing
+# them itself. A file that does not compile (e.g. one in a newer Python's syntax) is left as
+# source, as pip leaves it; that is why compileall's status is not checked.
 kernels: $(STAMP)
-	@$(BIN)/python -m actiondecomp.gaussians.warmup
+	@if [ ! -f $(BYTECODE) ]; then \
+	    echo "== byte-compiling the installed packages beside the kernels (once)"; \
+	    { $(BIN)/python -m compileall -qq -j 0 $(VENV)/lib src > /dev/null 2>&1; touch $(BYTECODE); } & \
+	fi; \
+	$(BIN)/python -m actiondecomp.gaussians.warmup; rc=$$?; wait; exit $$rc
 
 # The dataset name of config.yaml (results/<dataset>/); override with DATASET=...
 DATASET ?= $(shell sed -n 's/^dataset:[[:space:]]*\([^[:space:]#]*\).*/\1/p' config.yaml)
