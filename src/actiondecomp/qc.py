@@ -114,54 +114,82 @@ def qc_panel_png(angles, fit: dict, *, source_knee=None, cut=None, edges=(False,
     weights c_1,j (and the alternative's beside them: the fitted curves of a
     near-tie overlap, their weights do not).
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator
+    return _Thumbnail(size, dpi).png(angles, fit, source_knee=source_knee, cut=cut, edges=edges,
+                                     alternative=alternative, title=title)
 
-    fig = Figure(figsize=size, dpi=dpi)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, 4, gridspec_kw={"width_ratios": [1, 1.2, 1, 0.7]})
-    ax_k, ax_a, ax_z, ax_c = axes
-    if source_knee is not None and cut is not None:
-        s = np.arange(len(source_knee))
-        ax_k.plot(s, source_knee, color="0.2", lw=1)
-        a, b = cut
-        ax_k.axvspan(a, b, color="#9ecae1", alpha=0.5, lw=0)
-        for f, edge in zip((a, b), edges):
-            ax_k.axvline(f, color="#d62728" if edge else "#08519c", lw=1.2, ls="-" if edge else "--")
-        _title(ax_k, "knee, cut")
-    else:
-        ax_k.plot(knee_flexion_curve(angles), color="0.2", lw=1)
-        _title(ax_k, "knee (trial)")
-    t = np.linspace(0, 100, len(angles))
-    for j, name in enumerate(JOINTS):
-        ax_a.plot(t, angles[:, j], color=_JOINT_COLORS[j], lw=1)
-        ax_a.plot(t, fit["reconstruction"][:, j], color=_JOINT_COLORS[j], lw=0.9, ls="--")
-    _title(ax_a, "6 angles, reconstruction --")
-    ax_z.plot(t, fit["z1"], color="0.2", lw=1.2, label="z1")
-    ax_z.plot(t, fit["z1_fit"], color="#ff7f0e", lw=1.1, label="ST-1")
-    j = np.arange(1, len(fit["c1"]) + 1)
-    if alternative is not None:
-        ax_z.plot(t, alternative["fitted"], color="#9467bd", lw=1.1, ls=":", label="alt.")
-        _title(ax_z, "z1, ST-1 fit, alternative")
-        ax_c.bar(j - 0.2, fit["c1"], width=0.4, color="#ff7f0e")
-        ax_c.bar(j + 0.2, alternative["c"], width=0.4, color="#9467bd")
-        _title(ax_c, "c1,j: fit | alt.")
-    else:
-        _title(ax_z, "z1 and ST-1 fit")
-        ax_c.bar(j, fit["c1"], width=0.6, color="#ff7f0e")
-        _title(ax_c, "c1,j")
-    ax_c.axhline(0, color="0.5", lw=0.5)
-    for ax in axes:
-        ax.tick_params(labelsize=5, length=2, pad=1)
-        # three ticks per axis: a thumbnail needs the range, and ticks are most of the drawing time
-        ax.xaxis.set_major_locator(MaxNLocator(3, integer=ax is ax_c))
-        ax.yaxis.set_major_locator(MaxNLocator(3))
-    fig.suptitle(title, fontsize=7, y=0.99)
-    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.1, top=0.8, wspace=0.3)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
-    return buf.getvalue()
+
+class _Thumbnail:
+    """One figure of four axes, cleared and drawn again for each panel.
+
+    Building the axes and their ticks was ~45 % of a panel's drawing time; a
+    panel drawn here after others is the same PNG, byte for byte, as one drawn
+    on a new figure (tests/unit/test_qc.py).
+    """
+
+    def __init__(self, size=(5.5, 3.3), dpi: int = 60):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+        from matplotlib.ticker import MaxNLocator
+
+        fig = Figure(figsize=size, dpi=dpi)
+        FigureCanvasAgg(fig)
+        self.axes = fig.subplots(1, 4, gridspec_kw={"width_ratios": [1, 1.2, 1, 0.7]})
+        for ax in self.axes:
+            ax.tick_params(labelsize=5, length=2, pad=1)
+            # three ticks per axis: a thumbnail needs the range, and ticks are most of the drawing time
+            ax.xaxis.set_major_locator(MaxNLocator(3, integer=ax is self.axes[3]))
+            ax.yaxis.set_major_locator(MaxNLocator(3))
+        self.suptitle = fig.suptitle("", fontsize=7, y=0.99)
+        fig.subplots_adjust(left=0.07, right=0.99, bottom=0.1, top=0.8, wspace=0.3)
+        self.fig, self.dpi = fig, dpi
+
+    def _clear(self) -> None:
+        for ax in self.axes:
+            for container in list(ax.containers):
+                container.remove()
+            for artist in [*ax.lines, *ax.patches, *ax.texts]:
+                artist.remove()
+            ax.relim()  # data limits from nothing: the next panel's artists alone set them
+
+    def png(self, angles, fit: dict, *, source_knee=None, cut=None, edges=(False, False), alternative=None,
+            title: str = "") -> bytes:
+        """The panel's PNG bytes (`qc_panel_png`)."""
+        self._clear()
+        ax_k, ax_a, ax_z, ax_c = self.axes
+        if source_knee is not None and cut is not None:
+            s = np.arange(len(source_knee))
+            ax_k.plot(s, source_knee, color="0.2", lw=1)
+            a, b = cut
+            ax_k.axvspan(a, b, color="#9ecae1", alpha=0.5, lw=0)
+            for f, edge in zip((a, b), edges):
+                ax_k.axvline(f, color="#d62728" if edge else "#08519c", lw=1.2, ls="-" if edge else "--")
+            _title(ax_k, "knee, cut")
+        else:
+            ax_k.plot(knee_flexion_curve(angles), color="0.2", lw=1)
+            _title(ax_k, "knee (trial)")
+        t = np.linspace(0, 100, len(angles))
+        for j, name in enumerate(JOINTS):
+            ax_a.plot(t, angles[:, j], color=_JOINT_COLORS[j], lw=1)
+            ax_a.plot(t, fit["reconstruction"][:, j], color=_JOINT_COLORS[j], lw=0.9, ls="--")
+        _title(ax_a, "6 angles, reconstruction --")
+        ax_z.plot(t, fit["z1"], color="0.2", lw=1.2, label="z1")
+        ax_z.plot(t, fit["z1_fit"], color="#ff7f0e", lw=1.1, label="ST-1")
+        j = np.arange(1, len(fit["c1"]) + 1)
+        if alternative is not None:
+            ax_z.plot(t, alternative["fitted"], color="#9467bd", lw=1.1, ls=":", label="alt.")
+            _title(ax_z, "z1, ST-1 fit, alternative")
+            ax_c.bar(j - 0.2, fit["c1"], width=0.4, color="#ff7f0e")
+            ax_c.bar(j + 0.2, alternative["c"], width=0.4, color="#9467bd")
+            _title(ax_c, "c1,j: fit | alt.")
+        else:
+            _title(ax_z, "z1 and ST-1 fit")
+            ax_c.bar(j, fit["c1"], width=0.6, color="#ff7f0e")
+            _title(ax_c, "c1,j")
+        ax_c.axhline(0, color="0.5", lw=0.5)
+        self.suptitle.set_text(title)
+        buf = io.BytesIO()
+        self.fig.savefig(buf, format="png", dpi=self.dpi, metadata={"Software": None})
+        return buf.getvalue()
 
 
 def _title(ax, text: str) -> None:
@@ -255,15 +283,22 @@ def qc_page(trials: pd.DataFrame, angles: Sequence[np.ndarray], table: pd.DataFr
     return page, idx
 
 
+_WORKER_THUMBNAIL = None  # a pool worker's own figure (`_draw_panels`)
+
+
 def _panel(args) -> bytes:
+    global _WORKER_THUMBNAIL
+    if _WORKER_THUMBNAIL is None:
+        _WORKER_THUMBNAIL = _Thumbnail()
     angles, fit, keywords = args
-    return qc_panel_png(angles, fit, **keywords)
+    return _WORKER_THUMBNAIL.png(angles, fit, **keywords)
 
 
 def _draw_panels(panels: list, processes: int) -> list[bytes]:
     """PNG bytes of each (angles, fit, keywords) panel, in order, in ``processes`` workers."""
     if processes <= 1 or len(panels) < 2:
-        return [_panel(p) for p in panels]
+        thumbnail = _Thumbnail()
+        return [thumbnail.png(angles, fit, **keywords) for angles, fit, keywords in panels]
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 

@@ -69,6 +69,27 @@ def test_the_page_drawn_in_two_processes_is_the_same_byte_for_byte(cohort):
     assert len(pngs) == len(table) and len(set(pngs)) == len(pngs)
 
 
+def test_a_panel_drawn_after_others_is_the_panel_drawn_alone(cohort):
+    # the page draws every panel on one reused figure (qc._Thumbnail): nothing of a
+    # panel drawn before (lines, the cut's span, bars, limits, titles) may remain
+    from actiondecomp.importer.segment import knee_flexion_curve
+    from actiondecomp.qc import _Thumbnail, qc_panel_png
+
+    bundle, decs, table = cohort
+    fits = [trial_fit(bundle.angles[i], table.iloc[i]) for i in range(3)]
+    Y0 = bundle.angles[0]
+    rich = dict(source_knee=knee_flexion_curve(np.vstack([Y0, 3 * Y0[::-1]])), cut=(4, len(Y0) - 3),
+                edges=(True, False), title="with everything",
+                alternative={"fitted": 2 * fits[0]["z1_fit"], "c": -np.asarray(fits[0]["c1"])})
+    panels = [(Y0, fits[0], rich), (bundle.angles[1], fits[1], dict(title="plain")),
+              (10 * bundle.angles[2], fits[2], dict(title="scaled", alternative={
+                  "fitted": -fits[2]["z1_fit"], "c": np.asarray(fits[2]["c1"]) + 0.5}))]
+    thumbnail = _Thumbnail()
+    reused = [thumbnail.png(Y, fit, **kw) for Y, fit, kw in panels]
+    assert reused == [qc_panel_png(Y, fit, **kw) for Y, fit, kw in panels]
+    assert len(set(reused)) == 3
+
+
 def test_near_equal_alternative_picks_the_lowest_distinct_minimum():
     tau = np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])
     c = np.array([[0.5, 0.5], [0.1, 0.9], [-0.5, 0.5]])
