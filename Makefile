@@ -24,14 +24,15 @@ $(STAMP): pyproject.toml
 
 # The numba fit kernels compiled once into their cache (src/actiondecomp/gaussians/__pycache__),
 # with a one-line message; warm, this only loads the cache (~2 s). After a (re)install, the
-# installed packages and src/ are byte-compiled beside it, on the other core (compileall -j 0):
+# installed packages and src/ are byte-compiled beside it, on the other core (one compileall
+# process, 35-40 s: the kernels keep a core of their own, their compile being the longer):
 # imports then read .pyc files even where PYTHONDONTWRITEBYTECODE keeps Python from writing
 # them itself. A file that does not compile (e.g. one in a newer Python's syntax) is left as
 # source, as pip leaves it; that is why compileall's status is not checked.
 kernels: $(STAMP)
 	@if [ ! -f $(BYTECODE) ]; then \
 	    echo "== byte-compiling the installed packages beside the kernels (once)"; \
-	    { $(BIN)/python -m compileall -qq -j 0 $(VENV)/lib src > /dev/null 2>&1; touch $(BYTECODE); } & \
+	    { $(BIN)/python -m compileall -qq -j 1 $(VENV)/lib src > /dev/null 2>&1; touch $(BYTECODE); } & \
 	fi; \
 	$(BIN)/python -m actiondecomp.gaussians.warmup; rc=$$?; wait; exit $$rc
 
