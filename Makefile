@@ -15,7 +15,7 @@ BYTECODE := $(VENV)/.bytecode
 # installed module ran on one core for ~45 s of the ~80 s set-up. The `kernels` step
 # byte-compiles them instead (below).
 $(STAMP): pyproject.toml
-	@echo "== set-up: a virtual environment with the pinned packages (.venv; once, ~1 min)"
+	@echo "== set-up: a virtual environment with the pinned packages (.venv; once, ~30 s)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet --no-compile -e '.[test]'
