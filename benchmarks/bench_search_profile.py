@@ -2,7 +2,8 @@
 
 Each phase is measured as the difference between two runs of `fit_gaussians` on the
 whole bank (one call, one thread, CPU time) that differ by that phase only:
-screening + polishes (swap_rounds = n_perturb = cohort_rounds = 0), + swaps,
+the atlas screen, random-start screening and polishes (swap_rounds = n_perturb =
+cohort_rounds = 0), + swaps,
 + perturbation rounds (= pass 1), + cohort passes (= the default), with the LM
 iterations each adds (`STFit.n_iter`); and the cost of one bounded linear fit at fixed
 means (`linear_residuals`, what a pool or atlas screen runs per row). Writes
@@ -43,7 +44,7 @@ def main():
     zs, g = bank.series, bank.group_ids()
     ad.fit_gaussians(zs[:3], **base)
     steps = [
-        ("screening + polishes", {"swap_rounds": 0, "n_perturb": 0, "cohort_rounds": 0}),
+        ("atlas screen, random-start screening + polishes", {"swap_rounds": 0, "n_perturb": 0, "cohort_rounds": 0}),
         ("+ swaps", {"n_perturb": 0, "cohort_rounds": 0}),
         ("+ perturbation rounds (pass 1)", {"cohort_rounds": 0}),
         ("+ cohort passes (the search)", {}),
@@ -61,11 +62,23 @@ def main():
                     f"{(d_ms / d_it * 1e3 if d_it > 0 else float('nan')):.1f} | {w1:.1%} |")
         print(rows[-1], flush=True)
         prev_ms, prev_it = ms, it
+    # for reference, outside the chain: the same first phase without the atlas (the
+    # search's fallback where the atlas holds no rows: more random starts)
+    t = time.process_time()
+    fits = ad.fit_gaussians(zs, groups=g, **{**base, "atlas": "none", "swap_rounds": 0, "n_perturb": 0,
+                                            "cohort_rounds": 0})
+    ms = (time.process_time() - t) / len(zs) * 1e3
+    it = float(np.mean([f.n_iter for f in fits]))
+    w1 = np.mean(np.array([f.residual_norm for f in fits]) <= 1.01 * bank.best_residual)
+    reference = (f"For reference, the first phase with `atlas: none` (the search where the atlas holds no rows, "
+                 f"with more random starts in its place): {ms:.2f} ms and {it:.0f} LM iterations per series, "
+                 f"{w1:.1%} within 1%.\n")
     # one bounded linear fit at fixed means
     rng = np.random.default_rng(0)
     M = 2000
     taus = rng.uniform(0, 1, (M * 40, 6))
     owners = np.repeat(np.arange(40), M)
+    linear_residuals(zs[:40], taus[:40], np.arange(40))  # loads the kernel from the cache first
     t = time.process_time()
     linear_residuals(zs[:40], taus, owners)
     us_lin = (time.process_time() - t) / len(taus) * 1e6
@@ -75,8 +88,8 @@ def main():
             f"load average at start {load:.1f} on {os.cpu_count()} cores (shared machine).\n\n"
             "| phases run | ms per series | ms added | LM iterations per series | iterations added | "
             "us per added iteration | within 1% of best-known |\n|---|---|---|---|---|---|---|\n"
-            + "\n".join(rows)
-            + f"\n\nOne bounded linear fit at fixed means (basis + BVLS, no Jacobian): {us_lin:.2f} us "
+            + "\n".join(rows) + "\n\n" + reference
+            + f"\nOne bounded linear fit at fixed means (basis + BVLS, no Jacobian): {us_lin:.2f} us "
               f"(`linear_residuals`, {len(taus):,} rows on 40 series).\n")
     Path(args.out).write_text(results_header() + text)
     print(text)
