@@ -50,13 +50,18 @@ def main():
         ("+ cohort passes (the search)", {}),
     ]
     load = os.getloadavg()[0]
-    rows, prev_ms, prev_it = [], 0.0, 0.0
-    for label, kw in steps:
+
+    def measure(kw):
+        """(CPU ms per series, LM iterations per series, share within 1%) of one call."""
         t = time.process_time()
         fits = ad.fit_gaussians(zs, groups=g, **{**base, **kw})
         ms = (time.process_time() - t) / len(zs) * 1e3
         it = float(np.mean([f.n_iter for f in fits]))
-        w1 = np.mean(np.array([f.residual_norm for f in fits]) <= 1.01 * bank.best_residual)
+        return ms, it, np.mean(np.array([f.residual_norm for f in fits]) <= 1.01 * bank.best_residual)
+
+    rows, prev_ms, prev_it = [], 0.0, 0.0
+    for label, kw in steps:
+        ms, it, w1 = measure(kw)
         d_ms, d_it = ms - prev_ms, it - prev_it
         rows.append(f"| {label} | {ms:.2f} | {d_ms:.2f} | {it:.0f} | {d_it:.0f} | "
                     f"{(d_ms / d_it * 1e3 if d_it > 0 else float('nan')):.1f} | {w1:.1%} |")
@@ -64,12 +69,7 @@ def main():
         prev_ms, prev_it = ms, it
     # for reference, outside the chain: the same first phase without the atlas (the
     # search's fallback where the atlas holds no rows: more random starts)
-    t = time.process_time()
-    fits = ad.fit_gaussians(zs, groups=g, **{**base, "atlas": "none", "swap_rounds": 0, "n_perturb": 0,
-                                            "cohort_rounds": 0})
-    ms = (time.process_time() - t) / len(zs) * 1e3
-    it = float(np.mean([f.n_iter for f in fits]))
-    w1 = np.mean(np.array([f.residual_norm for f in fits]) <= 1.01 * bank.best_residual)
+    ms, it, w1 = measure({**steps[0][1], "atlas": "none"})
     reference = (f"For reference, the first phase with `atlas: none` (the search where the atlas holds no rows, "
                  f"with more random starts in its place): {ms:.2f} ms and {it:.0f} LM iterations per series, "
                  f"{w1:.1%} within 1%.\n")

@@ -123,7 +123,7 @@ class _Thumbnail:
 
     Building the axes and their ticks was ~45 % of a panel's drawing time; a
     panel drawn here after others is the same PNG, byte for byte, as one drawn
-    on a new figure (tests/unit/test_qc.py).
+    on a new figure (tests/unit/test_qc_summary.py).
     """
 
     def __init__(self, size=(5.5, 3.3), dpi: int = 60):
