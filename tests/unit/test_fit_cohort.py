@@ -408,3 +408,119 @@ def test_the_atlas_screen_runs_on_random_rows_for_an_n_the_atlas_does_not_hold()
     f1 = ad.fit_gaussians(z, 3, **base, atlas="jumps", atlas_random=200)
     assert f1.residual_norm <= f0.residual_norm * (1 + 1e-12) and f1.n_iter > f0.n_iter
     assert np.abs(f1.c - c).max() < 0.05
+
+
+# ------------------------------------------------------------------ the retrieval screen
+RETRIEVAL_FIT = {**ATLAS_FIT, "retrieval": "jumps", "retrieval_k": 4, "retrieval_polish": 2}
+
+
+def test_the_shipped_retrieval_table_holds_means_in_the_box_from_seeds_the_bank_and_the_study_never_use():
+    from pathlib import Path
+
+    from actiondecomp.gaussians._retrieval import SHAPE_POINTS, retrieval_table
+
+    shapes, rows, offsets = retrieval_table("jumps", 6)
+    assert shapes.shape == (len(offsets) - 1, SHAPE_POINTS) and len(shapes) >= 1000
+    assert rows.shape == (offsets[-1], 6) and rows.min() >= 0 and rows.max() <= 1
+    assert np.all(np.diff(offsets) >= 1)  # every training series gives at least its best means
+    assert np.allclose(np.linalg.norm(shapes, axis=1), 1.0, atol=1e-2)  # unit shapes (stored as float16)
+    with np.load(Path(ad.gaussians.__file__).with_name("retrieval_jumps.npz")) as d:
+        assert not set(d["seeds"].tolist()) & {7, 20240611}  # benchmarks/results/bank.npz and the study
+    assert retrieval_table("jumps", 3)[0].shape == (0, SHAPE_POINTS)
+    with pytest.raises(ValueError, match="^retrieval must be one of"):
+        ad.FitOptions(retrieval="walks")
+    with pytest.raises(ValueError, match="^retrieval_k must be an integer >= 1"):
+        ad.FitOptions(retrieval_k=0)
+
+
+def test_a_series_retrieves_the_rows_of_the_training_series_most_like_it(jump_series):
+    from actiondecomp.gaussians._retrieval import retrieval_table, retrieved_rows
+
+    shapes, table, offsets = retrieval_table("jumps", 6)
+    zs = jump_series[:5]
+    rows, start = retrieved_rows(zs, "jumps", 6, 1)
+    assert start[0] == 0 and start[-1] == len(rows) and len(start) == len(zs) + 1
+    grid = np.linspace(0, 1, 64)
+    for p, z in enumerate(zs):
+        # the most similar training series, found here by explicit cosines of the resampled series
+        d = np.interp(grid, np.linspace(0, 1, z.size), z)
+        cos = np.abs(np.einsum("mk,k->m", shapes, d)) / np.linalg.norm(d)
+        m = int(np.argmax(cos))
+        assert np.array_equal(rows[start[p]:start[p + 1]], table[offsets[m]:offsets[m + 1]])
+    # -z retrieves what z does (the sign of a projection does not matter to the means)
+    neg, nstart = retrieved_rows([-z for z in zs], "jumps", 6, 3)
+    both, bstart = retrieved_rows(zs, "jumps", 6, 3)
+    assert np.array_equal(neg, both) and np.array_equal(nstart, bstart)
+    # a series' rows depend on it alone, not on the others of the call
+    alone, astart = retrieved_rows(zs[3:4], "jumps", 6, 3)
+    assert np.array_equal(alone, both[bstart[3]:bstart[4]])
+    # an N the table does not hold: no rows
+    assert retrieved_rows(zs, "jumps", 4, 3)[0].shape == (0, 4)
+
+
+def test_the_retrieval_screen_only_lowers_a_series_pass_1_residual(jump_series):
+    zs = jump_series[:12]
+    atlas = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "retrieval": "none", "cohort_rounds": 0})
+    both = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "cohort_rounds": 0})
+    lower = 0
+    for fa, fb in zip(atlas, both):
+        assert fb.residual_norm <= fa.residual_norm * (1 + 1e-12)
+        assert fb.n_passes == 1 and fb.n_iter > fa.n_iter
+        lower += fb.residual_norm < fa.residual_norm * (1 - 1e-6)
+    assert lower >= 1  # the neighbours' minima are lower than the atlas's on some realistic series
+
+
+def test_with_retrieval_results_do_not_depend_on_threads_order_or_chunks(jump_series):
+    zs = jump_series
+    own = ad.fit_gaussians(zs, **RETRIEVAL_FIT)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = ad.fit_gaussians(zs, **RETRIEVAL_FIT)
+    finally:
+        numba.set_num_threads(threads)
+    rev = ad.fit_gaussians(zs[::-1], **RETRIEVAL_FIT)[::-1]
+    chunks = [slice(0, 7), slice(7, len(zs))]
+    fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], **{**RETRIEVAL_FIT, "cohort_rounds": 0})]
+    for _ in range(2):
+        fits = fits_from_arrays(fits_to_arrays(fits))
+        pool = cohort_pool(fits)
+        fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool, **RETRIEVAL_FIT)]
+    for a, b, c, d in zip(own, one, fits, rev):
+        for x in (b, c, d):
+            assert np.array_equal(a.tau, x.tau) and np.array_equal(a.c, x.c)
+            assert a.ambiguity == x.ambiguity and a.n_iter == x.n_iter
+            assert np.array_equal(a.minima_residual, x.minima_residual)
+
+
+def test_with_retrieval_a_series_is_never_worse_in_a_cohort_than_alone(jump_series):
+    cohort = ad.fit_gaussians(jump_series, **RETRIEVAL_FIT)
+    for z, fc in zip(jump_series, cohort):
+        fa = ad.fit_gaussians(z, **RETRIEVAL_FIT)
+        assert fc.residual_norm <= fa.residual_norm * (1 + 1e-12)
+
+
+def test_with_retrieval_series_of_the_model_itself_recover_their_generating_weights():
+    """Model series are not jumps: the neighbours' minima are starts like any other there."""
+    rng = np.random.default_rng(11)
+    zs, truth = [], []
+    for _family in range(4):
+        tau0, c0 = spread_configuration(6, rng)
+        for _trial in range(8):
+            tau = np.clip(tau0 + rng.uniform(-0.02, 0.02, 6), 0, 1)
+            c = np.clip(c0 + rng.uniform(-0.05, 0.05, 6), -0.95, 0.95)
+            zs.append(model_series(tau, c, int(rng.integers(70, 90)), rng))
+            truth.append((tau, c))
+    fits = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "n_random_starts": 38, "screen_iter": 4, "n_polish": 4})
+    qualifying, recovered = recovered_where_unambiguous(zs, truth, fits)
+    assert qualifying >= 24
+    assert recovered == qualifying
+
+
+def test_retrieval_changes_nothing_for_an_n_the_table_does_not_hold():
+    rng = np.random.default_rng(3)
+    z = model_series(np.array([0.2, 0.5, 0.8]), np.array([0.6, -0.4, 0.7]), 80, rng)
+    base = {"n_random_starts": 4, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0}
+    f0 = ad.fit_gaussians(z, 3, **base)
+    f1 = ad.fit_gaussians(z, 3, **base, retrieval="jumps")
+    assert np.array_equal(f0.tau, f1.tau) and np.array_equal(f0.c, f1.c) and f0.n_iter == f1.n_iter

@@ -402,8 +402,13 @@ def fit_gaussians(
         (`atlas_screen_rows(N, atlas, atlas_random, seed, atlas_rows)`, skipped when empty): the
         bounded linear fit at every row, the `atlas_screen` lowest run
         `pool_screen_iter` LM iterations, the `atlas_polish` best converge, the lowest
-        replaces the fit only if lower (then swap rounds). Then `cohort_rounds` cohort
-        passes (below).
+        replaces the fit only if lower (then swap rounds); then, with `retrieval` (off
+        by default), the retrieval screen: the best means and recorded minima of the
+        `retrieval_k` shipped training series nearest the series' shape
+        (`actiondecomp.gaussians._retrieval`; N = 6 only) each run `pool_screen_iter`
+        LM iterations, the `retrieval_polish` best converge, the lowest replaces the
+        fit only if lower (then swap rounds). Then `cohort_rounds` cohort passes
+        (below).
         "single": LM to convergence from each start, best wins, nothing else (with the
         default start j/(N+1) alone this is the paper's varpro.m setup).
     Cohort passes (multistart only): the series of one call are a cohort, split by
@@ -444,7 +449,7 @@ def fit_gaussians(
     ints = {name: getattr(opts, name) for name in (
         "screen_iter", "n_polish", "swap_rounds", "swap_iter", "n_perturb", "perturb_rounds", "perturb_iter",
         "cohort_rounds", "pool_size", "pool_screen", "pool_screen_iter", "pool_polish", "pool_per_series",
-        "atlas_screen", "atlas_polish", "max_iter")}
+        "atlas_screen", "atlas_polish", "retrieval_k", "retrieval_polish", "max_iter")}
     ftol = opts.ftol
     explore_ftol = max(opts.explore_ftol, ftol)
     P = len(series)
@@ -473,6 +478,10 @@ def fit_gaussians(
             rows = atlas_screen_rows(N, opts.atlas, opts.atlas_random, opts.seed, opts.atlas_rows)
             if len(rows):
                 run.atlas_screen(rows)
+            if opts.retrieval != "none":
+                from ._retrieval import retrieved_rows
+
+                run.retrieval_screen(*retrieved_rows(series, opts.retrieval, N, ints["retrieval_k"]))
     else:
         run.load(previous)
     if strategy == "multistart":
@@ -548,6 +557,22 @@ class _Run:
                           o["pool_screen_iter"], o["atlas_polish"], self.kaufman, o["max_iter"], self.ftol,
                           self.explore_ftol, o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c,
                           self.cost, self.iters, self.status, self.mres, self.mc, self.mtau)
+
+    def retrieval_screen(self, rows, start):
+        """After the atlas screen: series p screens its own rows rows[start[p]:start[p + 1]]
+        (`_retrieval.retrieved_rows`: its shape's nearest training series' minima), as one
+        pool_batch with a group per series: every row runs `pool_screen_iter` LM
+        iterations, the `retrieval_polish` best converge, the lowest replaces the fit only
+        if lower. Not a cohort pass: the result depends on the series and the options only."""
+        if not len(rows):
+            return
+        o = self.o
+        P = len(self.series)
+        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, rows, start,
+                          np.arange(P, dtype=np.int64), int(np.diff(start).max()), o["pool_screen_iter"],
+                          o["retrieval_polish"], self.kaufman, o["max_iter"], self.ftol, self.explore_ftol,
+                          o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c, self.cost, self.iters,
+                          self.status, self.mres, self.mc, self.mtau)
 
     def cohort_pass(self, pool: CohortPool, groups):
         o = self.o

@@ -24,12 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FitOptions", "FIT_OPTION_NAMES", "INTEGER_OPTIONS", "AUTO_COUNTS", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "SEARCHES", "int_argument"]
+__all__ = ["FitOptions", "FIT_OPTION_NAMES", "INTEGER_OPTIONS", "AUTO_COUNTS", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "RETRIEVALS", "SEARCHES", "int_argument"]
 
 STRATEGIES = ("multistart", "single")
 JACOBIANS = ("golub-pereyra", "kaufman")
 SWAP_PAIRS = ("adjacent", "all")
 ATLASES = ("none", "jumps")  # the shipped basin atlases (actiondecomp.gaussians._atlas)
+RETRIEVALS = ("none", "jumps")  # the shipped retrieval tables (actiondecomp.gaussians._retrieval)
 
 # The two budgets whose default depends on N: the random starts and the perturbations
 # of a round are fewer where the atlas screen has shipped rows for N (it supplies the
@@ -91,7 +92,7 @@ _INT_MINIMA = {
     "n_random_starts": 0, "screen_iter": 1, "n_polish": 1, "swap_rounds": 0, "swap_iter": 1, "n_perturb": 0,
     "perturb_rounds": 0, "perturb_iter": 1, "cohort_rounds": 0, "pool_size": 1, "pool_screen": 1,
     "pool_screen_iter": 1, "pool_polish": 1, "pool_per_series": 1, "atlas_rows": 0, "atlas_random": 0,
-    "atlas_screen": 1, "atlas_polish": 1, "seed": 0, "max_iter": 1,
+    "atlas_screen": 1, "atlas_polish": 1, "retrieval_k": 1, "retrieval_polish": 1, "seed": 0, "max_iter": 1,
 }
 
 
@@ -122,6 +123,16 @@ class FitOptions:
         atlas (`atlas`, "jumps": best minima of simulated jump series, N = 6 only; rows
         ordered most covering first) and at `atlas_random` uniform rows; the `atlas_screen` lowest run `pool_screen_iter` LM iterations, the
         `atlas_polish` best converge, and the lowest replaces the fit only if lower.
+    retrieval ["none" | "jumps"], retrieval_k [8], retrieval_polish [6]: the retrieval
+        screen, after the atlas screen (skipped for "none" and where the table holds no
+        rows: "jumps" holds N = 6): the best means and recorded minima of the
+        `retrieval_k` training series whose shape is nearest the series' own
+        (`actiondecomp.gaussians._retrieval`) each run `pool_screen_iter` LM iterations,
+        the `retrieval_polish` best converge, and the lowest replaces the fit only if
+        lower. Off by default (a default changes every result of a study, and its
+        calibration is rerun with it): on the reference bank "jumps" lifts the share
+        within 1% of the best-known optimum from 83.1% to about 88% for a few per cent
+        more time (benchmarks/results/start_strategy.md).
     starts [None]: starting means (S, N) in [0, 1] (others are refused) instead of the
         deterministic `default_starts`; stored as a tuple of tuples.
     seed [0]: seed of the random starts and perturbations.
@@ -154,6 +165,9 @@ class FitOptions:
     atlas_random: int = 0
     atlas_screen: int = 32
     atlas_polish: int = 6
+    retrieval: str = "none"
+    retrieval_k: int = 8
+    retrieval_polish: int = 6
     starts: tuple | None = None
     seed: int = 0
     max_iter: int = 200
@@ -169,6 +183,7 @@ class FitOptions:
         put("swap_pairs", _choice("swap_pairs", self.swap_pairs, SWAP_PAIRS))
         put("jacobian", _choice("jacobian", self.jacobian, JACOBIANS))
         put("atlas", _choice("atlas", self.atlas, ATLASES))
+        put("retrieval", _choice("retrieval", self.retrieval, RETRIEVALS))
         for name, minimum in _INT_MINIMA.items():
             if name in AUTO_COUNTS and getattr(self, name) is None:
                 continue
