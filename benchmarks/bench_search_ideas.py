@@ -1,8 +1,8 @@
-"""Two structured searches for the ST fit, measured on the reference bank and not kept.
+"""Structured searches for the ST fit, measured on the reference bank and not kept.
 
-Both replace random starts by a structure of the model; both fall far short of the
-library's search, and the results file says by how much, so that neither is tried
-again without a new reason.
+Each replaces random starts by a structure of the model or of the data; each falls far
+short of the library's search, and the results file says by how much, so that none is
+tried again without a new reason.
 
 1. **Grid coordinate descent on tabulated atoms.** The widths depend only on T, so
    Gaussian j at G grid means is a fixed atom; the bounded linear fit of any choice
@@ -15,6 +15,19 @@ again without a new reason.
    its narrowest Gaussian: fit N = 1 from a grid of means, then at each N append
    the new mean at G grid values to each of the B best distinct (N-1)-minima, keep
    each parent's m children with the lowest linear fit, converge them, keep B.
+3. **Starts retrieved by the series' shape, alone.** The shipped retrieval table
+   (`actiondecomp.gaussians._retrieval`, benchmarks/build_retrieval.py: simulated jump
+   series of seeds the bank never uses, with the minima the default search found for
+   them): the K training series whose shape is nearest the series' give their best
+   means, or all their rows, each converged by LM, and nothing else. Kept in another
+   form: screened (3 LM iterations each, the best few converged) after the atlas
+   screen, inside the default search, it lifts the search
+   (`FitOptions.retrieval`, benchmarks/results/start_strategy.md); alone it does not.
+4. **Starts from a sparse relaxation.** Every width's Gaussian at G grid means is an
+   atom; the box-bounded lasso over all N G atoms (penalty lam * max |<atom, z>| per
+   unit atom norm, coordinate descent) leaves a few atoms per width; the `peaks`
+   largest local maxima of each width's |weights| are combined into every choice of
+   one mean per width, each converged by LM.
 
 One thread, CPU time per bank series, within 1% of the best-known optimum as in
 bench_start_strategy.py. Writes benchmarks/results/search_ideas.md.
@@ -186,6 +199,105 @@ def continuation(bank, B, G, m, G1=41):
     return best, time.process_time() - t, n_lin, iters
 
 
+def retrieval(bank, K, with_minima):
+    """Converge every start of the K nearest training series of the shipped retrieval
+    table (their best means, or all their rows): the rows alone, without the search."""
+    from actiondecomp.gaussians._retrieval import retrieval_table, series_shapes
+
+    shapes, table, offsets = retrieval_table("jumps", N)
+    t = time.process_time()
+    starts, owners = [], []
+    for p, d in enumerate(series_shapes(bank.series)):
+        near = np.argsort(-np.abs(shapes @ d), kind="stable")[:K]
+        rows = [table[offsets[m]:offsets[m + 1] if with_minima else offsets[m] + 1] for m in near]
+        rows = np.unique(np.concatenate(rows), axis=0)
+        starts.append(rows)
+        owners.append(np.full(len(rows), p))
+    owners = np.concatenate(owners)
+    res = polish_starts(bank.series, np.concatenate(starts), owners)
+    cpu = time.process_time() - t
+    best = np.full(len(bank), np.inf)
+    np.minimum.at(best, owners, res["residual_norm"])
+    return best, cpu, 0, res["n_iter"].sum()
+
+
+@njit(cache=False)
+def _relax(z, A, lam, lo, hi, sweeps, out):
+    """Box-bounded lasso over the atoms A (N, G, T) by coordinate descent: out (N, G) the
+    weights; penalty lam * ||atom|| per unit |weight|."""
+    G, T = A.shape[1], z.size
+    M = N * G
+    D = A.reshape(M, T)
+    Gm = np.zeros((M, M))
+    g = np.zeros(M)  # D z - Gm a, a = 0 at the start
+    for k in range(M):
+        s = 0.0
+        for i in range(T):
+            s += D[k, i] * z[i]
+        g[k] = s
+        for m in range(k + 1):
+            s = 0.0
+            for i in range(T):
+                s += D[k, i] * D[m, i]
+            Gm[k, m] = s
+            Gm[m, k] = s
+    a = np.zeros(M)
+    scale = 0.0
+    for k in range(M):
+        scale = max(scale, abs(g[k]) / np.sqrt(Gm[k, k]))
+    pen = lam * scale
+    for _ in range(sweeps):
+        change = 0.0
+        for k in range(M):
+            d = Gm[k, k]
+            rho = g[k] + d * a[k]
+            t = pen * np.sqrt(d)
+            v = 0.0
+            if rho > t:
+                v = (rho - t) / d
+            elif rho < -t:
+                v = (rho + t) / d
+            v = min(max(v, lo), hi)
+            dv = v - a[k]
+            if dv != 0.0:
+                for m in range(M):
+                    g[m] -= Gm[m, k] * dv
+                a[k] = v
+                change = max(change, abs(dv))
+        if change < 1e-6:
+            break
+    out[:] = a.reshape(N, G)
+
+
+def _peaks(w, k):
+    """Means (grid positions in [0, 1]) of the k largest local maxima of |w| (G,)."""
+    m, G = np.abs(w), w.size
+    loc = [g for g in range(G) if m[g] > 0 and (g == 0 or m[g] >= m[g - 1]) and (g == G - 1 or m[g] >= m[g + 1])]
+    loc = sorted(loc, key=lambda g: -m[g])[:k] or [int(np.argmax(m))]
+    return [g / (G - 1) for g in loc]
+
+
+def relaxation(bank, G, lam, peaks, sweeps=200):
+    import itertools
+
+    tables, starts, owners = {}, [], []
+    w = np.zeros((N, G))
+    t = time.process_time()
+    for p, z in enumerate(bank.series):
+        if z.size not in tables:
+            tables[z.size] = _atoms(z.size, G)
+        _relax(z, tables[z.size], lam, -1.0, 1.0, sweeps, w)
+        combos = np.array(list(itertools.product(*[_peaks(w[j], peaks) for j in range(N)])))
+        starts.append(combos)
+        owners.append(np.full(len(combos), p))
+    owners = np.concatenate(owners)
+    res = polish_starts(bank.series, np.concatenate(starts), owners)
+    cpu = time.process_time() - t
+    best = np.full(len(bank), np.inf)
+    np.minimum.at(best, owners, res["residual_norm"])
+    return best, cpu, 0, res["n_iter"].sum()
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(OUT))
@@ -196,6 +308,7 @@ def main():
     small = Bank()
     small.series = bank.series[:4]
     grid_descent(small, 11, 1, 1, True)  # compile the prototypes outside the timings
+    relaxation(small, 11, 0.1, 1, sweeps=2)
     load = os.getloadavg()[0]
 
     def row(label, best, cpu, evals, iters):
@@ -211,10 +324,16 @@ def main():
              for G, k, pol, pair in ((41, 8, 3, False), (41, 16, 4, False), (81, 8, 3, False), (41, 8, 3, True))]
     lines += [row(f"continuation over N, B {B}, G {G}, m {m}", *continuation(bank, B, G, m))
               for B, G, m in ((4, 21, 2), (8, 21, 2), (16, 21, 3))]
+    lines += [row(f"retrieval by shape, {K} nearest{', their minima too' if mins else ''}, all converged",
+                  *retrieval(bank, K, mins))
+              for K, mins in ((1, False), (8, False), (64, False), (4, True), (16, True))]
+    lines += [row(f"sparse relaxation, G {G}, lam {lam}, {pk} peaks per width", *relaxation(bank, G, lam, pk))
+              for G, lam, pk in ((41, 0.02, 2), (41, 0.001, 3))]
     text = (f"Bank: {P} series (benchmarks/results/bank.md), N = 6, c in [-1, 1]; one thread, CPU time per series; "
             f"load average at start {load:.1f} on {os.cpu_count()} cores. For comparison "
-            "(benchmarks/results/start_strategy.md): the library default reaches 79.2% within 1% at 37 ms a "
-            "series, its fast setting 68.8% at 17 ms.\n\n"
+            "(benchmarks/results/start_strategy.md): the library default reaches 83.1% within 1% at 25.5 ms a "
+            "series, the first phase of its pass 1 (atlas screen, random starts, polishes) 42.1% at 8.4 ms "
+            "(benchmarks/results/search_profile.md).\n\n"
             f"| search | within 1% of best-known | {' / '.join(groups)} | ms per series | "
             "linear fits per series | LM iterations per series |\n|---|---|---|---|---|---|\n"
             + "\n".join(lines) + "\n")
