@@ -35,8 +35,8 @@ RETRIEVALS = ("none", "jumps")  # the shipped retrieval tables (actiondecomp.gau
 # The two budgets whose default depends on N: the random starts and the perturbations
 # of a round are fewer where the atlas screen has shipped rows for N (it supplies the
 # starts they would find). field -> (with atlas rows, without). On the reference bank at
-# N = 6: 83.1% of series within 1% of the best-known optimum at 25.5 ms a series with
-# the atlas, 100 starts and 30 perturbations, against 79.2% at 29.7 ms with 398 and 40
+# N = 6: 83.1% of series within 1% of the best-known optimum at 25.1 ms a series with
+# the atlas, 100 starts and 30 perturbations, against 79.2% at 27.9 ms with 398 and 40
 # and no atlas (benchmarks/results/start_strategy.md); where the atlas holds no rows
 # (every N but 6) the search is the earlier default's.
 AUTO_COUNTS = {"n_random_starts": (100, 398), "n_perturb": (30, 40)}
