@@ -6,7 +6,8 @@
 Modules: `basis` (widths, basis, model callable, RIDGE, MAGNITUDE, series R^2),
 `options` (`FitOptions`, the frozen, validated options of the fit), `fit`
 (`fit_gaussians`, `STFit`, the cohort passes' `cohort_pool`, `CohortPool`, the atlas
-screen's `atlas_screen_rows` (the shipped basin atlas, `_atlas`),
+screen's `atlas_screen_rows` (the shipped basin atlas, `_atlas`; the retrieval
+screen's table of training shapes and minima, `_retrieval`),
 `fits_to_arrays` / `fits_from_arrays`, `default_starts`, `perturbation_table`,
 `check_series`, `linearise`, and the bare local solver `polish_starts` /
 `linear_residuals`: all run the compiled kernels, `_kernels`),
