@@ -131,8 +131,9 @@ class FitOptions:
         the `retrieval_polish` best converge, and the lowest replaces the fit only if
         lower. Off by default (a default changes every result of a study, and its
         calibration is rerun with it): on the reference bank "jumps" lifts the share
-        within 1% of the best-known optimum from 83.1% to about 88% for a few per cent
-        more time (benchmarks/results/start_strategy.md).
+        within 1% of the best-known optimum from 83.1% to 88.0% for about 18% more CPU
+        (benchmarks/results/start_strategy.md), with the class tests' calibrated rates
+        unchanged (benchmarks/results/calibration_retrieval.md).
     starts [None]: starting means (S, N) in [0, 1] (others are refused) instead of the
         deterministic `default_starts`; stored as a tuple of tuples.
     seed [0]: seed of the random starts and perturbations.
