@@ -132,8 +132,9 @@ class FitOptions:
         lower. Off by default (a default changes every result of a study, and its
         calibration is rerun with it): on the reference bank "jumps" lifts the share
         within 1% of the best-known optimum from 83.1% to 88.0% for about 18% more CPU
-        (benchmarks/results/start_strategy.md), with the class tests' calibrated rates
-        unchanged (benchmarks/results/calibration_retrieval.md).
+        (benchmarks/results/start_strategy.md); on 200 calibration cohorts every rate of
+        the class tests stays inside the default's interval
+        (benchmarks/results/calibration_retrieval.md).
     starts [None]: starting means (S, N) in [0, 1] (others are refused) instead of the
         deterministic `default_starts`; stored as a tuple of tuples.
     seed [0]: seed of the random starts and perturbations.
