@@ -14,6 +14,8 @@ sign_convention: "sum_positive" (default) or "max_abs_positive"
 
 `Preprocessing` holds the four, validated once; `preprocess` applies the first two
 (scaling and signs need the SVD: `actiondecomp.spatial.spatial_basis`).
+`time_normalise` resamples a trial or a series on normalised time (the SPM curves,
+`actiondecomp.stats.spm`; the retrieval screen's shapes, `actiondecomp.gaussians._retrieval`).
 """
 
 from __future__ import annotations
@@ -111,3 +113,31 @@ def resolve_preprocessing(preprocessing: Preprocessing | None = None, *, units=N
         if getattr(preprocessing, k) != v:
             raise ValueError(f"{k}={v!r} conflicts with preprocessing.{k}={getattr(preprocessing, k)!r}")
     return preprocessing
+
+
+def time_normalise(y, n_points: int = 101) -> np.ndarray:
+    """A trial resampled to ``n_points`` equally spaced points of normalised time.
+
+    Parameters
+    ----------
+    y : array (T,) or (T, J)
+        One series or a trial's columns, T >= 2 frames.
+    n_points : int
+        Points of the output, >= 2; point q sits at u = q / (n_points - 1) of
+        the trial (first frame u = 0, last u = 1).
+
+    Returns
+    -------
+    ndarray (n_points,) or (n_points, J)
+        Linear interpolation of y on u = i / (T - 1).
+    """
+    y = np.asarray(y, dtype=float)
+    if y.ndim not in (1, 2) or y.shape[0] < 2:
+        raise ValueError(f"y must be a series (T,) or trial (T, J) with T >= 2, got shape {y.shape}")
+    if int(n_points) != n_points or n_points < 2:
+        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
+    u = np.linspace(0.0, 1.0, y.shape[0])
+    grid = np.linspace(0.0, 1.0, int(n_points))
+    if y.ndim == 1:
+        return np.interp(grid, u, y)
+    return np.column_stack([np.interp(grid, u, y[:, j]) for j in range(y.shape[1])])

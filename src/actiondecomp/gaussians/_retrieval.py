@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..preprocessing import time_normalise
+
 RETRIEVAL_FILES = {"jumps": "retrieval_jumps.npz"}
 """Table name -> file beside this module (keys ``shape_n{N}``, ``rows_n{N}``, ``offsets_n{N}``)."""
 
@@ -36,12 +38,11 @@ SHAPE_POINTS = 64
 
 
 def series_shapes(series) -> np.ndarray:
-    """(P, SHAPE_POINTS) shapes of a list of series (T_p,): linear interpolation on
-    normalised time, scaled to unit norm (a zero series stays zero)."""
-    grid = np.linspace(0.0, 1.0, SHAPE_POINTS)
+    """(P, SHAPE_POINTS) shapes of a list of series (T_p,), T_p >= 2: `time_normalise`d,
+    scaled to unit norm (a zero series stays zero)."""
     D = np.zeros((len(series), SHAPE_POINTS))
     for k, z in enumerate(series):
-        D[k] = np.interp(grid, np.linspace(0.0, 1.0, z.size), z)
+        D[k] = time_normalise(z, SHAPE_POINTS)
     norm = np.linalg.norm(D, axis=1)
     nz = norm > 0
     D[nz] /= norm[nz, None]

@@ -550,13 +550,8 @@ class _Run:
         """The last step of pass 1: every series screens the same rows (one pool_batch
         over a single group), keeps its fit unless a polished row is lower; not a cohort
         pass (n_passes unchanged): the result depends on the series and the options only."""
-        o = self.o
-        P = len(self.series)
-        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, rows,
-                          np.array([0, len(rows)], dtype=np.int64), np.zeros(P, dtype=np.int64), o["atlas_screen"],
-                          o["pool_screen_iter"], o["atlas_polish"], self.kaufman, o["max_iter"], self.ftol,
-                          self.explore_ftol, o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c,
-                          self.cost, self.iters, self.status, self.mres, self.mc, self.mtau)
+        self._screen(rows, np.array([0, len(rows)], dtype=np.int64), np.zeros(len(self.series), dtype=np.int64),
+                     self.o["atlas_screen"], self.o["atlas_polish"])
 
     def retrieval_screen(self, rows, start):
         """After the atlas screen: series p screens its own rows rows[start[p]:start[p + 1]]
@@ -564,27 +559,27 @@ class _Run:
         pool_batch with a group per series: every row runs `pool_screen_iter` LM
         iterations, the `retrieval_polish` best converge, the lowest replaces the fit only
         if lower. Not a cohort pass: the result depends on the series and the options only."""
-        if not len(rows):
-            return
-        o = self.o
-        P = len(self.series)
-        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, rows, start,
-                          np.arange(P, dtype=np.int64), int(np.diff(start).max()), o["pool_screen_iter"],
-                          o["retrieval_polish"], self.kaufman, o["max_iter"], self.ftol, self.explore_ftol,
-                          o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c, self.cost, self.iters,
-                          self.status, self.mres, self.mc, self.mtau)
+        if len(rows):
+            self._screen(rows, start, np.arange(len(self.series), dtype=np.int64), int(np.diff(start).max()),
+                         self.o["retrieval_polish"])
 
     def cohort_pass(self, pool: CohortPool, groups):
-        o = self.o
         order = np.argsort(pool.group, kind="stable")
         ptau, pg = np.ascontiguousarray(pool.tau[order]), pool.group[order]
         n_groups = int(max(groups.max(initial=0), pg.max(initial=-1))) + 1
         start = np.searchsorted(pg, np.arange(n_groups + 1)).astype(np.int64)
-        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, ptau, start, groups, o["pool_screen"],
-                          o["pool_screen_iter"], o["pool_polish"], self.kaufman, o["max_iter"], self.ftol,
-                          self.explore_ftol, o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c,
-                          self.cost, self.iters, self.status, self.mres, self.mc, self.mtau)
+        self._screen(ptau, start, groups, self.o["pool_screen"], self.o["pool_polish"])
         self.passes += 1
+
+    def _screen(self, rows, start, groups, lin_keep, n_keep):
+        """One pool_batch: series p screens rows[start[g]:start[g + 1]], g = groups[p] (the
+        bounded linear fit at each, the lin_keep lowest run pool_screen_iter LM iterations,
+        the n_keep best converge), and keeps its fit unless a polished row is lower."""
+        o = self.o
+        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, rows, start, groups, lin_keep,
+                          o["pool_screen_iter"], n_keep, self.kaufman, o["max_iter"], self.ftol, self.explore_ftol,
+                          o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c, self.cost, self.iters,
+                          self.status, self.mres, self.mc, self.mtau)
 
     def pool(self, groups) -> CohortPool:
         """cohort_pool of the current fits (the same rows as `cohort_pool(self.fits(), ...)`)."""

@@ -78,7 +78,7 @@ import numpy as np
 import pandas as pd
 
 from ..conventions import JOINTS
-from ..preprocessing import Preprocessing
+from ..preprocessing import Preprocessing, time_normalise
 from ..spatial import spatial_basis
 from .subsets import MIN_PARTICIPANTS
 
@@ -147,34 +147,6 @@ participant curves, per point; joints in degrees, z_1 as preprocessed."""
 
 
 # ------------------------------------------------------------------ curves
-
-def time_normalise(y, n_points: int = 101) -> np.ndarray:
-    """A trial resampled to ``n_points`` equally spaced points of normalised time.
-
-    Parameters
-    ----------
-    y : array (T,) or (T, J)
-        One series or a trial's columns, T >= 2 frames.
-    n_points : int
-        Points of the output, >= 2; point q sits at u = q / (n_points - 1) of
-        the trial (first frame u = 0, last u = 1).
-
-    Returns
-    -------
-    ndarray (n_points,) or (n_points, J)
-        Linear interpolation of y on u = i / (T - 1).
-    """
-    y = np.asarray(y, dtype=float)
-    if y.ndim not in (1, 2) or y.shape[0] < 2:
-        raise ValueError(f"y must be a series (T,) or trial (T, J) with T >= 2, got shape {y.shape}")
-    if int(n_points) != n_points or n_points < 2:
-        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
-    u = np.linspace(0.0, 1.0, y.shape[0])
-    grid = np.linspace(0.0, 1.0, int(n_points))
-    if y.ndim == 1:
-        return np.interp(grid, u, y)
-    return np.column_stack([np.interp(grid, u, y[:, j]) for j in range(y.shape[1])])
-
 
 def _check_variables(variables) -> tuple[str, ...]:
     variables = tuple(variables)
