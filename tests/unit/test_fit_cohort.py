@@ -319,6 +319,9 @@ def test_decomposition_table_refuses_unnamed_joints_and_names_them_on_request():
 
 # ------------------------------------------------------------------ the atlas screen
 ATLAS_FIT = {"n_random_starts": 10, "n_perturb": 0, "atlas": "jumps", "atlas_screen": 16, "atlas_polish": 3}
+RETRIEVAL_FIT = {**ATLAS_FIT, "retrieval": "jumps", "retrieval_k": 4, "retrieval_polish": 2}
+# the properties of the search that hold with the atlas screen, and with the retrieval screen after it
+SCREENS = pytest.mark.parametrize("screen_fit", [ATLAS_FIT, RETRIEVAL_FIT], ids=["atlas", "retrieval"])
 
 
 def test_the_shipped_atlas_holds_means_in_the_box_from_seeds_the_bank_and_the_study_never_use():
@@ -338,34 +341,39 @@ def test_the_shipped_atlas_holds_means_in_the_box_from_seeds_the_bank_and_the_st
         ad.FitOptions(atlas="walks")
 
 
-def test_the_atlas_screen_only_lowers_a_series_pass_1_residual(jump_series):
+@pytest.mark.parametrize("screen_fit, off", [(ATLAS_FIT, {"atlas": "none"}), (RETRIEVAL_FIT, {"retrieval": "none"})],
+                         ids=["atlas", "retrieval"])
+def test_a_screen_only_lowers_a_series_pass_1_residual(jump_series, screen_fit, off):
     zs = jump_series[:12]
-    plain = ad.fit_gaussians(zs, **{**ATLAS_FIT, "atlas": "none", "cohort_rounds": 0})
-    atlas = ad.fit_gaussians(zs, **{**ATLAS_FIT, "cohort_rounds": 0})
+    plain = ad.fit_gaussians(zs, **{**screen_fit, **off, "cohort_rounds": 0})
+    screened = ad.fit_gaussians(zs, **{**screen_fit, "cohort_rounds": 0})
     lower = 0
-    for fp, fa in zip(plain, atlas):
+    for fp, fa in zip(plain, screened):
         assert fa.residual_norm <= fp.residual_norm * (1 + 1e-12)
         assert fa.n_passes == 1 and fa.n_iter > fp.n_iter
         lower += fa.residual_norm < fp.residual_norm * (1 - 1e-6)
-    assert lower >= 1  # the atlas finds lower minima than 12 random starts on realistic series
+    # the atlas finds lower minima than 12 random starts on realistic series, and the
+    # neighbours' minima lower ones than the atlas's
+    assert lower >= 1
 
 
-def test_with_the_atlas_results_do_not_depend_on_threads_order_or_chunks(jump_series):
+@SCREENS
+def test_with_a_screen_results_do_not_depend_on_threads_order_or_chunks(jump_series, screen_fit):
     zs = jump_series
-    own = ad.fit_gaussians(zs, **ATLAS_FIT)
+    own = ad.fit_gaussians(zs, **screen_fit)
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one = ad.fit_gaussians(zs, **ATLAS_FIT)
+        one = ad.fit_gaussians(zs, **screen_fit)
     finally:
         numba.set_num_threads(threads)
-    rev = ad.fit_gaussians(zs[::-1], **ATLAS_FIT)[::-1]
+    rev = ad.fit_gaussians(zs[::-1], **screen_fit)[::-1]
     chunks = [slice(0, 7), slice(7, len(zs))]
-    fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], **{**ATLAS_FIT, "cohort_rounds": 0})]
+    fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], **{**screen_fit, "cohort_rounds": 0})]
     for _ in range(2):
         fits = fits_from_arrays(fits_to_arrays(fits))
         pool = cohort_pool(fits)
-        fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool, **ATLAS_FIT)]
+        fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool, **screen_fit)]
     for a, b, c, d in zip(own, one, fits, rev):
         for x in (b, c, d):
             assert np.array_equal(a.tau, x.tau) and np.array_equal(a.c, x.c)
@@ -373,17 +381,20 @@ def test_with_the_atlas_results_do_not_depend_on_threads_order_or_chunks(jump_se
             assert np.array_equal(a.minima_residual, x.minima_residual)
 
 
-def test_with_the_atlas_a_series_is_never_worse_in_a_cohort_than_alone(jump_series):
-    cohort = ad.fit_gaussians(jump_series, **ATLAS_FIT)
+@SCREENS
+def test_with_a_screen_a_series_is_never_worse_in_a_cohort_than_alone(jump_series, screen_fit):
+    cohort = ad.fit_gaussians(jump_series, **screen_fit)
     for z, fc in zip(jump_series, cohort):
-        fa = ad.fit_gaussians(z, **ATLAS_FIT)
+        fa = ad.fit_gaussians(z, **screen_fit)
         assert fc.residual_norm <= fa.residual_norm * (1 + 1e-12)
 
 
-def test_with_the_atlas_series_of_the_model_itself_recover_their_generating_weights():
-    """Model series are not jumps: the atlas's rows are starts like any other there; a
-    cohort of one action (4 configurations x 8 trials, as for the default search) still
-    recovers the generating optimum wherever it is the unambiguous lowest."""
+@SCREENS
+def test_with_a_screen_series_of_the_model_itself_recover_their_generating_weights(screen_fit):
+    """Model series are not jumps: the atlas's rows (and the retrieved training minima)
+    are starts like any other there; a cohort of one action (4 configurations x 8
+    trials, as for the default search) still recovers the generating optimum wherever
+    it is the unambiguous lowest."""
     rng = np.random.default_rng(11)
     zs, truth = [], []
     for _family in range(4):
@@ -393,7 +404,7 @@ def test_with_the_atlas_series_of_the_model_itself_recover_their_generating_weig
             c = np.clip(c0 + rng.uniform(-0.05, 0.05, 6), -0.95, 0.95)
             zs.append(model_series(tau, c, int(rng.integers(70, 90)), rng))
             truth.append((tau, c))
-    fits = ad.fit_gaussians(zs, **{**ATLAS_FIT, "n_random_starts": 38, "screen_iter": 4, "n_polish": 4})
+    fits = ad.fit_gaussians(zs, **{**screen_fit, "n_random_starts": 38, "screen_iter": 4, "n_polish": 4})
     qualifying, recovered = recovered_where_unambiguous(zs, truth, fits)
     assert qualifying >= 24
     assert recovered == qualifying
@@ -411,7 +422,6 @@ def test_the_atlas_screen_runs_on_random_rows_for_an_n_the_atlas_does_not_hold()
 
 
 # ------------------------------------------------------------------ the retrieval screen
-RETRIEVAL_FIT = {**ATLAS_FIT, "retrieval": "jumps", "retrieval_k": 4, "retrieval_polish": 2}
 
 
 def test_the_shipped_retrieval_table_holds_means_in_the_box_from_seeds_the_bank_and_the_study_never_use():
@@ -456,65 +466,6 @@ def test_a_series_retrieves_the_rows_of_the_training_series_most_like_it(jump_se
     assert np.array_equal(alone, both[bstart[3]:bstart[4]])
     # an N the table does not hold: no rows
     assert retrieved_rows(zs, "jumps", 4, 3)[0].shape == (0, 4)
-
-
-def test_the_retrieval_screen_only_lowers_a_series_pass_1_residual(jump_series):
-    zs = jump_series[:12]
-    atlas = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "retrieval": "none", "cohort_rounds": 0})
-    both = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "cohort_rounds": 0})
-    lower = 0
-    for fa, fb in zip(atlas, both):
-        assert fb.residual_norm <= fa.residual_norm * (1 + 1e-12)
-        assert fb.n_passes == 1 and fb.n_iter > fa.n_iter
-        lower += fb.residual_norm < fa.residual_norm * (1 - 1e-6)
-    assert lower >= 1  # the neighbours' minima are lower than the atlas's on some realistic series
-
-
-def test_with_retrieval_results_do_not_depend_on_threads_order_or_chunks(jump_series):
-    zs = jump_series
-    own = ad.fit_gaussians(zs, **RETRIEVAL_FIT)
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        one = ad.fit_gaussians(zs, **RETRIEVAL_FIT)
-    finally:
-        numba.set_num_threads(threads)
-    rev = ad.fit_gaussians(zs[::-1], **RETRIEVAL_FIT)[::-1]
-    chunks = [slice(0, 7), slice(7, len(zs))]
-    fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], **{**RETRIEVAL_FIT, "cohort_rounds": 0})]
-    for _ in range(2):
-        fits = fits_from_arrays(fits_to_arrays(fits))
-        pool = cohort_pool(fits)
-        fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool, **RETRIEVAL_FIT)]
-    for a, b, c, d in zip(own, one, fits, rev):
-        for x in (b, c, d):
-            assert np.array_equal(a.tau, x.tau) and np.array_equal(a.c, x.c)
-            assert a.ambiguity == x.ambiguity and a.n_iter == x.n_iter
-            assert np.array_equal(a.minima_residual, x.minima_residual)
-
-
-def test_with_retrieval_a_series_is_never_worse_in_a_cohort_than_alone(jump_series):
-    cohort = ad.fit_gaussians(jump_series, **RETRIEVAL_FIT)
-    for z, fc in zip(jump_series, cohort):
-        fa = ad.fit_gaussians(z, **RETRIEVAL_FIT)
-        assert fc.residual_norm <= fa.residual_norm * (1 + 1e-12)
-
-
-def test_with_retrieval_series_of_the_model_itself_recover_their_generating_weights():
-    """Model series are not jumps: the neighbours' minima are starts like any other there."""
-    rng = np.random.default_rng(11)
-    zs, truth = [], []
-    for _family in range(4):
-        tau0, c0 = spread_configuration(6, rng)
-        for _trial in range(8):
-            tau = np.clip(tau0 + rng.uniform(-0.02, 0.02, 6), 0, 1)
-            c = np.clip(c0 + rng.uniform(-0.05, 0.05, 6), -0.95, 0.95)
-            zs.append(model_series(tau, c, int(rng.integers(70, 90)), rng))
-            truth.append((tau, c))
-    fits = ad.fit_gaussians(zs, **{**RETRIEVAL_FIT, "n_random_starts": 38, "screen_iter": 4, "n_polish": 4})
-    qualifying, recovered = recovered_where_unambiguous(zs, truth, fits)
-    assert qualifying >= 24
-    assert recovered == qualifying
 
 
 def test_retrieval_changes_nothing_for_an_n_the_table_does_not_hold():
