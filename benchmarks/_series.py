@@ -13,6 +13,20 @@ from actiondecomp.simulate import simulate_cohort
 EARLIER_DEFAULT = {**{name: without for name, (_, without) in AUTO_COUNTS.items()}, "atlas": "none"}
 
 
+BANK_SEEDS = (7, 20240611)  # the reference bank's and the study's simulator seeds: never training
+
+
+def training_series(seed: int) -> tuple[list[np.ndarray], np.ndarray]:
+    """z_1..z_3 of every trial of `simulate_cohort(seed=seed)`, trial by trial, and the
+    component index (0, 1, 2) of each: the training series of the shipped atlas and
+    retrieval table (benchmarks/build_atlas.py, build_retrieval.py). A seed of the
+    reference bank or the study is refused."""
+    if seed in BANK_SEEDS:
+        raise ValueError(f"seeds: {seed} is a seed of the reference bank or the study")
+    zs = [Z[:, i] for Z in (spatial_basis(Y).scores for Y in simulate_cohort(seed=seed).angles) for i in range(3)]
+    return zs, np.tile(np.arange(3), len(zs) // 3)
+
+
 def realistic_series(n_series: int, seed: int = 1, n_components: int = 3) -> list[np.ndarray]:
     b = simulate_cohort(seed=seed)
     out: list[np.ndarray] = []

@@ -155,6 +155,17 @@ def _distinct(taus, costs, owners, keep, tol=0.02):
     return out
 
 
+def _converge(bank, starts, owners, t0):
+    """LM to convergence from every start (Q, N) on its owner's series: each series' best
+    residual (P,), the CPU seconds since t0 (process_time, up to the end of the LM) and
+    the LM iterations."""
+    res = polish_starts(bank.series, starts, owners)
+    cpu = time.process_time() - t0
+    best = np.full(len(bank), np.inf)
+    np.minimum.at(best, owners, res["residual_norm"])
+    return best, cpu, res["n_iter"].sum()
+
+
 def grid_descent(bank, G, n_icm, n_polish, pair):
     rows = np.rint(atlas_rows("jumps", N) * (G - 1)).astype(np.int64)
     lo, hi = -np.ones(N), np.ones(N)
@@ -168,11 +179,8 @@ def grid_descent(bank, G, n_icm, n_polish, pair):
         for q in _distinct(sel / (G - 1), cost, np.zeros(n_icm, int), n_polish, tol=0.5 / (G - 1))[0]:
             starts.append(sel[q] / (G - 1))
             owners.append(p)
-    res = polish_starts(bank.series, np.array(starts), np.array(owners))
-    cpu = time.process_time() - t
-    best = np.full(len(bank), np.inf)
-    np.minimum.at(best, np.array(owners), res["residual_norm"])
-    return best, cpu, n_eval, res["n_iter"].sum()
+    best, cpu, iters = _converge(bank, np.array(starts), np.array(owners), t)
+    return best, cpu, n_eval, iters
 
 
 def continuation(bank, B, G, m, G1=41):
@@ -213,12 +221,8 @@ def retrieval(bank, K, with_minima):
         rows = np.unique(np.concatenate(rows), axis=0)
         starts.append(rows)
         owners.append(np.full(len(rows), p))
-    owners = np.concatenate(owners)
-    res = polish_starts(bank.series, np.concatenate(starts), owners)
-    cpu = time.process_time() - t
-    best = np.full(len(bank), np.inf)
-    np.minimum.at(best, owners, res["residual_norm"])
-    return best, cpu, 0, res["n_iter"].sum()
+    best, cpu, iters = _converge(bank, np.concatenate(starts), np.concatenate(owners), t)
+    return best, cpu, 0, iters
 
 
 @njit(cache=False)
@@ -290,12 +294,8 @@ def relaxation(bank, G, lam, peaks, sweeps=200):
         combos = np.array(list(itertools.product(*[_peaks(w[j], peaks) for j in range(N)])))
         starts.append(combos)
         owners.append(np.full(len(combos), p))
-    owners = np.concatenate(owners)
-    res = polish_starts(bank.series, np.concatenate(starts), owners)
-    cpu = time.process_time() - t
-    best = np.full(len(bank), np.inf)
-    np.minimum.at(best, owners, res["residual_norm"])
-    return best, cpu, 0, res["n_iter"].sum()
+    best, cpu, iters = _converge(bank, np.concatenate(starts), np.concatenate(owners), t)
+    return best, cpu, 0, iters
 
 
 def main():

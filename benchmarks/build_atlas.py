@@ -33,29 +33,21 @@ import actiondecomp as ad
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _provenance import results_header  # noqa: E402
+from _series import training_series  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "src" / "actiondecomp" / "gaussians" / "atlas_jumps.npz"
 REPORT = REPO / "benchmarks" / "results" / "atlas.md"
 N = 6
-BANK_SEEDS = (7, 20240611)  # the reference bank's and the study's simulator seeds: never training
 SEARCH = {"cohort_rounds": 4, "pool_per_series": 3, "pool_screen": 128, "pool_polish": 6}
 
 
 def training_candidates(seeds, tie):
     rows, n_series = [], 0
     for s in seeds:
-        if s in BANK_SEEDS:
-            raise ValueError(f"seeds: {s} is a seed of the reference bank or the study")
-        b = ad.simulate_cohort(seed=s)
-        zs, comp = [], []
-        for k in range(len(b)):
-            Z = ad.spatial_basis(b.angles[k]).scores
-            for i in range(3):
-                zs.append(Z[:, i])
-                comp.append(i)
+        zs, comp = training_series(s)
         t = time.perf_counter()
-        fits = ad.fit_gaussians(zs, N, groups=np.array(comp), **SEARCH)
+        fits = ad.fit_gaussians(zs, N, groups=comp, **SEARCH)
         print(f"seed {s}: {len(zs)} series fitted in {time.perf_counter() - t:.0f} s", flush=True)
         n_series += len(zs)
         for f in fits:

@@ -28,12 +28,12 @@ from actiondecomp.gaussians._retrieval import series_shapes
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _provenance import results_header  # noqa: E402
+from _series import training_series  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "src" / "actiondecomp" / "gaussians" / "retrieval_jumps.npz"
 REPORT = REPO / "benchmarks" / "results" / "retrieval.md"
 N = 6
-BANK_SEEDS = (7, 20240611)  # the reference bank's and the study's simulator seeds: never training
 
 
 def main():
@@ -44,15 +44,8 @@ def main():
     t0 = time.perf_counter()
     shapes, rows, counts = [], [], []
     for s in args.seeds:
-        if s in BANK_SEEDS:
-            raise ValueError(f"seeds: {s} is a seed of the reference bank or the study")
-        b = ad.simulate_cohort(seed=s)
-        zs, comp = [], []
-        for angles in b.angles:
-            Z = ad.spatial_basis(angles).scores
-            zs += [Z[:, i] for i in range(3)]
-            comp += [0, 1, 2]
-        fits = ad.fit_gaussians(zs, N, groups=np.array(comp), retrieval="none")
+        zs, comp = training_series(s)
+        fits = ad.fit_gaussians(zs, N, groups=comp, retrieval="none")
         shapes.append(series_shapes(zs))
         for f in fits:
             r = np.vstack([f.tau[None], f.minima_tau]).astype(np.float32)
