@@ -20,7 +20,10 @@ Compile time: numba compiles each jitted function on first use and LLVM optimise
 every caller's module with its callees linked in, so the cost grows with the depth
 of the call chain and with every distinct signature. Kept small here: only the
 entry points (``_*_rows``, `evaluate`, `make_work`) are cached and loaded by later
-processes, callees are compiled only when an entry point is; no argument is passed
+processes, callees are compiled only when an entry point is; a search step used by one
+entry point is written inside it rather than as a jitted helper of its own (each helper
+that calls `_lm` is one more module re-optimising `_lm`'s linked code, ~3 s), so only
+`_swap_search`, which two entry points share, stands between `_lm` and them; no argument is passed
 as a literal constant (``np.bool_(True)``, ``np.int64(1)``), which would compile a
 specialisation per constant; and no ``parallel=True`` (numba's parallel functions
 compile their loop body twice, as a kernel and inside the outer function).
@@ -500,28 +503,16 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
 
 
 @njit(fastmath=FM)
-def _explore(z, T, N, sigma, tt, cc, cost, lo, hi, kaufman, explore_iter, max_iter, ftol, ftol_explore,
-             mres, mc, mtau, w):
-    """LM from tt (modified in place) with the loose tolerance; if it ends below `cost`,
-    continued to the tight one. Returns (0.5 SSR, iterations, status). Both ends recorded."""
-    v, it, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, explore_iter, ftol_explore, 1e-10, 1e-12, cc, w)
-    _record(v, cc, tt, st, mres, mc, mtau, N)
-    if v < cost * (1.0 - PROMISING) and (ftol_explore > ftol or it >= explore_iter):
-        v, it2, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cc, w)
-        it += it2
-        _record(v, cc, tt, st, mres, mc, mtau, N)
-    return v, it, st
-
-
-@njit(fastmath=FM)
 def _swap_search(z, T, N, sigma, tau, c, cost, status, lo, hi, kaufman, max_iter, ftol, ftol_explore, rounds,
                  pairs, swap_iter, mres, mc, mtau, w):
     """Exchange the means of Gaussian pairs and re-polish, keeping improvements.
 
     Why: Gaussians of neighbouring widths (T/2j vs T/2(j+1)) are nearly
     interchangeable, so many local minima differ only by which width sits where; a
-    swap jumps between them, which random restarts do only by luck. Returns (cost, LM
-    iterations used, status of the LM that produced the kept means)."""
+    swap jumps between them, which random restarts do only by luck. Each swapped start
+    runs LM with the loose tolerance; if it ends below `cost`, it is continued to the
+    tight one; both ends are recorded. Returns (cost, LM iterations used, status of the
+    LM that produced the kept means)."""
     tt = np.empty(N)
     cc = np.empty(N)
     used = 0
@@ -534,8 +525,12 @@ def _swap_search(z, T, N, sigma, tau, c, cost, status, lo, hi, kaufman, max_iter
                 tt[j] = tau[j]
             tt[a] = tau[b]
             tt[b] = tau[a]
-            v, it, st = _explore(z, T, N, sigma, tt, cc, cost, lo, hi, kaufman, swap_iter, max_iter, ftol,
-                                 ftol_explore, mres, mc, mtau, w)
+            v, it, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cc, w)
+            _record(v, cc, tt, st, mres, mc, mtau, N)
+            if v < cost * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
+                v, it2, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cc, w)
+                it += it2
+                _record(v, cc, tt, st, mres, mc, mtau, N)
             used += it
             if v < cost * (1.0 - PROMISING):
                 cost = v
@@ -546,54 +541,6 @@ def _swap_search(z, T, N, sigma, tau, c, cost, status, lo, hi, kaufman, max_iter
                     c[j] = cc[j]
         if not improved:
             break
-    return cost, used, status
-
-
-@njit(fastmath=FM)
-def _perturb_search(z, T, N, sigma, tau, c, cost, status, lo, hi, kaufman, max_iter, ftol, ftol_explore,
-                    kinds, vals, n_perturb, rounds, perturb_iter, mres, mc, mtau, w):
-    """Iterated local search: each round perturbs the current means n_perturb ways (row k
-    of kinds/vals: per mean 0 keep, 1 replace by vals[k, j], 2 add vals[k, j], 3 + i put
-    it at mean i + vals[k, j]; clipped to [0, 1]), polishes each (loose tolerance), and moves to the round's best if it is lower
-    (polished tight); stops after a round without improvement. Returns (cost, iterations,
-    status)."""
-    tt = np.empty(N)
-    cc = np.empty(N)
-    bt = np.empty(N)
-    used = 0
-    for r in range(rounds):
-        bv = np.inf
-        for q in range(n_perturb):
-            k = r * n_perturb + q
-            for j in range(N):
-                kk = kinds[k, j]
-                if kk == 1:
-                    tt[j] = vals[k, j]
-                elif kk == 2:
-                    tt[j] = min(max(tau[j] + vals[k, j], 0.0), 1.0)
-                elif kk >= 3:
-                    tt[j] = min(max(tau[kk - 3] + vals[k, j], 0.0), 1.0)
-                else:
-                    tt[j] = tau[j]
-            v, it, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, perturb_iter, ftol_explore, 1e-10, 1e-12, cc, w)
-            used += it
-            _record(v, cc, tt, st, mres, mc, mtau, N)
-            if v < bv:
-                bv = v
-                for j in range(N):
-                    bt[j] = tt[j]
-        if not bv < cost * (1.0 - PROMISING):
-            break
-        v, it, st = _lm(z, T, N, sigma, bt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cc, w)
-        used += it
-        _record(v, cc, bt, st, mres, mc, mtau, N)
-        if not v < cost * (1.0 - PROMISING):
-            break
-        cost = v
-        status = st
-        for j in range(N):
-            tau[j] = bt[j]
-            c[j] = cc[j]
     return cost, used, status
 
 
@@ -617,6 +564,9 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
         taus = np.empty((S, N))
         costs = np.empty(S)
         cc = np.empty(N)
+        cp = np.empty(N)  # the perturbation rounds' weights, trial means and round best
+        tt = np.empty(N)
+        bt = np.empty(N)
         used = 0
         status = 0
         direct = S == 1 or n_keep == 0
@@ -657,10 +607,48 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
             used += it
         if perturb_rounds > 0 and n_perturb > 0:
             before = best
-            best, it, status = _perturb_search(z, T, N, sigmas[p], tau_out[p], c_out[p], best, np.int64(status), lo, hi,
-                                               kaufman, max_iter, ftol, ftol_explore, kinds, vals, n_perturb,
-                                               perturb_rounds, perturb_iter, mres[p], mc[p], mtau[p], w)
-            used += it
+            # Iterated local search: each round perturbs the current means n_perturb ways (row k
+            # of kinds/vals: per mean 0 keep, 1 replace by vals[k, j], 2 add vals[k, j], 3 + i
+            # put it at mean i + vals[k, j]; clipped to [0, 1]), polishes each (loose
+            # tolerance), and moves to the round's best if it is lower (polished tight); stops
+            # after a round without improvement. Written here, not as a jitted helper: every
+            # compiled function that calls _lm re-optimises _lm's code linked into it
+            # (benchmarks/results/time_to_result.md, "Two compiled levels fewer").
+            tau = tau_out[p]
+            for r in range(perturb_rounds):
+                bv = np.inf
+                for q in range(n_perturb):
+                    k = r * n_perturb + q
+                    for j in range(N):
+                        kk = kinds[k, j]
+                        if kk == 1:
+                            tt[j] = vals[k, j]
+                        elif kk == 2:
+                            tt[j] = min(max(tau[j] + vals[k, j], 0.0), 1.0)
+                        elif kk >= 3:
+                            tt[j] = min(max(tau[kk - 3] + vals[k, j], 0.0), 1.0)
+                        else:
+                            tt[j] = tau[j]
+                    v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, perturb_iter, ftol_explore, 1e-10, 1e-12,
+                                    cp, w)
+                    used += it
+                    _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
+                    if v < bv:
+                        bv = v
+                        for j in range(N):
+                            bt[j] = tt[j]
+                if not bv < best * (1.0 - PROMISING):
+                    break
+                v, it, st = _lm(z, T, N, sigmas[p], bt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
+                used += it
+                _record(v, cp, bt, st, mres[p], mc[p], mtau[p], N)
+                if not v < best * (1.0 - PROMISING):
+                    break
+                best = v
+                status = st
+                for j in range(N):
+                    tau[j] = bt[j]
+                    c_out[p, j] = cp[j]
             if best < before and swap_rounds > 0 and N > 1:
                 best, it, status = _swap_search(z, T, N, sigmas[p], tau_out[p], c_out[p], best, np.int64(status), lo, hi,
                                                 kaufman, max_iter, ftol, ftol_explore, np.int64(1), pairs, swap_iter,

@@ -20,7 +20,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 40  # 33-45 s wall on fresh clones of an idle machine (42 s at 01cdd81 and at 93a4602)
+EXPECTED_SECONDS = 35  # 31-36 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "Two compiled levels fewer")
 
 
 def compile_kernels() -> float:
