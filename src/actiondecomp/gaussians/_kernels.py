@@ -752,8 +752,9 @@ def _polish_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max
 
 
 @njit(cache=True, nogil=True, fastmath=FM)
-def _cost_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, cost_out):
-    """0.5 SSR of the bounded linear fit at the given means (no LM step), start q on series owners[q]."""
+def _linear_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
+    """Weights c_out (Q, N) and 0.5 SSR cost_out (Q,) of the bounded linear fit at the given
+    means (no LM step), row q on series owners[q]."""
     N = sigmas.shape[1]
     for q in range(r0, r1):
         p = owners[q]
@@ -761,19 +762,8 @@ def _cost_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, cost_out):
         w = make_work(T, N)
         cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], tau0[q], lo, hi, np.bool_(False), np.bool_(False),
                                np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
-
-
-@njit(cache=True, nogil=True, fastmath=FM)
-def _evaluate_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, tau, c_out, cost_out):
-    """Weights and 0.5 SSR of the bounded linear fit at each series' means tau (P, N)."""
-    N = sigmas.shape[1]
-    for p in range(r0, r1):
-        T = Ts[p]
-        w = make_work(T, N)
-        cost_out[p] = evaluate(Z[p, :T], T, N, sigmas[p], tau[p], lo, hi, np.bool_(False), np.bool_(False),
-                               np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
         for j in range(N):
-            c_out[p, j] = w.c[j]
+            c_out[q, j] = w.c[j]
 
 
 # ------------------------------------------------------------------ entry points
@@ -809,18 +799,14 @@ def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, *args):
     _over_rows(_polish_owned_rows, tau0.shape[0], Z, Ts, sigmas, lo, hi, owners, tau0, *args)
 
 
-def cost_owned(Z, Ts, sigmas, lo, hi, owners, tau0, cost_out):
-    """Bounded linear fit at every row of tau0 (Q, N); as `_cost_owned_rows`."""
-    _over_rows(_cost_owned_rows, tau0.shape[0], Z, Ts, sigmas, lo, hi, owners, tau0, cost_out)
+def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
+    """Bounded linear fit at every row of tau0 (Q, N); as `_linear_owned_rows`. One entry
+    point for the linear fit at given means, whether a row per series or many: each
+    entry point is compiled with the whole chain below it."""
+    _over_rows(_linear_owned_rows, tau0.shape[0], Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out)
 
 
-def evaluate_batch(Z, *args):
-    """Bounded linear fit at each series' means; arguments and outputs as `_evaluate_batch_rows`."""
-    _over_rows(_evaluate_batch_rows, Z.shape[0], Z, *args)
-
-
-ENTRY_POINTS = (_alone_batch_rows, _pool_batch_rows, _evaluate_batch_rows, _polish_owned_rows, _cost_owned_rows,
-                evaluate, make_work)
+ENTRY_POINTS = (_alone_batch_rows, _pool_batch_rows, _polish_owned_rows, _linear_owned_rows, evaluate, make_work)
 
 
 def cache_is_warm() -> bool:

@@ -543,8 +543,8 @@ class _Run:
             m = min(len(f.minima_residual), N_MINIMA)
             self.mres[k, :m] = f.minima_residual[:m]
             self.mc[k, :m], self.mtau[k, :m] = f.minima_c[:m], f.minima_tau[:m]
-        self.k.evaluate_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, np.clip(self.tau, 0.0, 1.0), self.c,
-                              self.cost)
+        self.k.linear_owned(self.Z, self.Ts, self.sigmas, self.lo, self.hi, np.arange(len(self.series), dtype=np.int64),
+                            np.clip(self.tau, 0.0, 1.0), self.c, self.cost)
 
     def atlas_screen(self, rows):
         """The last step of pass 1: every series screens the same rows (one pool_batch
@@ -670,7 +670,7 @@ def linear_residuals(zs, taus, owners=None, c_bounds=(-1.0, 1.0)) -> np.ndarray:
     Z, Ts, sigmas = _pack(series, N)
     cost = np.zeros(Q)
     if Q:
-        _kernels.cost_owned(Z, Ts, sigmas, lo, hi, owners, np.clip(taus, 0.0, 1.0), cost)
+        _kernels.linear_owned(Z, Ts, sigmas, lo, hi, owners, np.clip(taus, 0.0, 1.0), np.zeros((Q, N)), cost)
     return np.sqrt(2.0 * cost)
 
 
