@@ -11,8 +11,8 @@ groups z_i of one action):
   (no recorded minimum with c > 0.3 away and residual within 5% of the best-known);
 - ms per series (CPU time, one thread);
 all in one run, so the rows are comparable (the machine is shared: the load average is
-printed). The frontier (share within 1% against ms per series) is also drawn to
-benchmarks/results/start_strategy_frontier.png.
+printed). The frontier (share within 1% against ms per series) is also written to
+benchmarks/results/start_strategy_frontier.csv and drawn from it to start_strategy_frontier.png.
 The retrieval screen (`retrieval`: "jumps", off by default) is measured on top of the
 default, at 8, 16 and 32 neighbours and without the perturbation rounds.
 Then, for the default, the default with the retrieval screen and the previous default
@@ -26,6 +26,7 @@ budget of the default and of the previous default; the share of ambiguous ST fit
 Writes benchmarks/results/start_strategy.md, headed by the commit and the command.
 
     NUMBA_NUM_THREADS=1 nice -n 10 python benchmarks/bench_start_strategy.py [--scipy-every 6] [--skip-cohort]
+    python benchmarks/bench_start_strategy.py --figure-only   # redraw the figure from start_strategy_frontier.csv
 """
 
 from __future__ import annotations
@@ -102,25 +103,43 @@ def seed_agreement(bank, fits0, fits1):
     return same[~bank.tie_1].mean(), same.mean()
 
 
-def frontier_figure(points, path):
+def write_points(points, path):
+    """The frontier's points as a tidy CSV (row, strategy, kind, ms_per_series, within_1pct): the figure's data."""
+    import csv
+
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["row", "strategy", "kind", "ms_per_series", "within_1pct"])
+        for k, (label, ms, share, kind) in enumerate(points):
+            w.writerow([k + 1, label, kind, f"{ms:.3f}", f"{share:.6f}"])
+
+
+def frontier_figure(csv_path, path):
+    """Share within 1% against CPU ms per series, drawn from write_points' CSV."""
+    import csv
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    with open(csv_path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
-    for k, (label, ms, share, kind) in enumerate(points):
+    for r in rows:
+        ms, share = float(r["ms_per_series"]), float(r["within_1pct"]) * 100
         style = {"default": ("k", "s"), "atlas": ("C3", "o"), "other": ("C0", "^"), "scipy": ("C2", "x"),
-                 "retrieval": ("C1", "D")}[kind]
-        ax.plot(ms, share * 100, marker=style[1], color=style[0], ls="none", ms=7)
-        ax.annotate(str(k + 1), (ms, share * 100), textcoords="offset points", xytext=(5, 3), fontsize=8)
+                 "retrieval": ("C1", "D")}[r["kind"]]
+        ax.plot(ms, share, marker=style[1], color=style[0], ls="none", ms=7)
+        ax.annotate(r["row"], (ms, share), textcoords="offset points", xytext=(5, 3), fontsize=8)
     ax.axhline(95, color="grey", lw=0.8, ls="--")
     ax.axvline(3, color="grey", lw=0.8, ls="--")
     ax.set_xscale("log")
+    ax.set_ylim(0, 100)  # the goal line at 95 % stays in view
     ax.set_xlabel("CPU ms per series (one thread)")
     ax.set_ylabel("series within 1% of best-known (%)")
     ax.set_title("ST search frontier on the reference bank (dashed: the goal 95% at 3 ms)", fontsize=9)
-    ax.text(1.02, 1.0, "\n".join(f"{k + 1}: {p[0][:48]}" for k, p in enumerate(points)), transform=ax.transAxes,
+    ax.text(1.02, 1.0, "\n".join(f"{r['row']}: {r['strategy'][:48]}" for r in rows), transform=ax.transAxes,
             fontsize=6.5, va="top")
     fig.subplots_adjust(right=0.58)
     fig.savefig(path, dpi=130)
@@ -132,7 +151,11 @@ def main():
     ap.add_argument("--scipy-every", type=int, default=6, help="every k-th bank series for the scipy runs")
     ap.add_argument("--scipy-starts", type=int, nargs="+", default=[1, 4, 16, 64])
     ap.add_argument("--skip-cohort", action="store_true")
+    ap.add_argument("--figure-only", action="store_true", help="redraw the figure from its CSV, nothing measured")
     args = ap.parse_args()
+    if args.figure_only:
+        frontier_figure(OUT.with_name("start_strategy_frontier.csv"), OUT.with_name("start_strategy_frontier.png"))
+        return
     t_start = time.perf_counter()
     bank = Bank()
     zs = bank.series
@@ -223,10 +246,11 @@ def main():
         lines.append(f"| ad.fit_gaussians {label.split(':')[0]} (bank as cohort) | {results[label][1][sub].mean():.1%} | "
                      f"{results[label][2]:.1f} |")
     print("\n".join(lines[-12:]), flush=True)
-    fig_path = OUT.with_name("start_strategy_frontier.png")
-    frontier_figure(points, fig_path)
+    fig_path, csv_path = OUT.with_name("start_strategy_frontier.png"), OUT.with_name("start_strategy_frontier.csv")
+    write_points(points, csv_path)
+    frontier_figure(csv_path, fig_path)
     lines += ["", f"Figure: {fig_path.relative_to(OUT.parents[2])} (share within 1% against ms per series, "
-                  "rows numbered as above, scipy after them)."]
+                  f"rows numbered as above, scipy after them; drawn from {csv_path.name})."]
     if not args.skip_cohort:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
         b = ad.simulate_cohort(seed=20240611)
