@@ -139,8 +139,15 @@ def frontier_figure(csv_path, path):
     ax.set_xlabel("CPU ms per series (one thread)")
     ax.set_ylabel("series within 1% of best-known (%)")
     ax.set_title("ST search frontier on the reference bank (dashed: the goal 95% at 3 ms)", fontsize=9)
-    ax.text(1.02, 1.0, "\n".join(f"{r['row']}: {r['strategy'][:48]}" for r in rows), transform=ax.transAxes,
-            fontsize=6.5, va="top")
+    kinds = {"default": "default, fast, previous default", "atlas": "with the atlas screen",
+             "other": "without the atlas", "retrieval": "with the retrieval screen", "scipy": "scipy least_squares"}
+    for kind, text in kinds.items():
+        color, marker = {"default": ("k", "s"), "atlas": ("C3", "o"), "other": ("C0", "^"), "scipy": ("C2", "x"),
+                         "retrieval": ("C1", "D")}[kind]
+        ax.plot([], [], marker=marker, color=color, ls="none", label=text)
+    ax.legend(loc="center right", fontsize=7, frameon=False)
+    ax.text(1.02, 1.0, "\n".join(f"{r['row']}: {r['strategy'].replace('**', '')[:48]}" for r in rows),
+            transform=ax.transAxes, fontsize=6.5, va="top")
     fig.subplots_adjust(right=0.58)
     fig.savefig(path, dpi=130)
     plt.close(fig)
