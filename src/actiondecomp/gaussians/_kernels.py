@@ -20,10 +20,10 @@ Compile time: numba compiles each jitted function on first use and LLVM optimise
 every caller's module with its callees linked in, so the cost grows with the depth
 of the call chain and with every distinct signature. Kept small here: only the
 entry points (``_*_rows``, `evaluate`, `make_work`) are cached and loaded by later
-processes, callees are compiled only when an entry point is; a search step used by one
-entry point is written inside it rather than as a jitted helper of its own (each helper
-that calls `_lm` is one more module re-optimising `_lm`'s linked code, ~3 s), so only
-`_swap_search`, which two entry points share, stands between `_lm` and them; no argument is passed
+processes, callees are compiled only when an entry point is; the search's moves are
+written inside the entry points that use them rather than as jitted helpers of their own
+(each helper that calls `_lm` is one more module re-optimising `_lm`'s linked code), so
+nothing stands between `_lm` and an entry point; no argument is passed
 as a literal constant (``np.bool_(True)``, ``np.int64(1)``), which would compile a
 specialisation per constant; and no ``parallel=True`` (numba's parallel functions
 compile their loop body twice, as a kernel and inside the outer function).
@@ -502,46 +502,26 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
         mtau[pos, j] = tau[j]
 
 
-@njit(fastmath=FM)
-def _swap_search(z, T, N, sigma, tau, c, cost, status, lo, hi, kaufman, max_iter, ftol, ftol_explore, rounds,
-                 pairs, swap_iter, mres, mc, mtau, w):
-    """Exchange the means of Gaussian pairs and re-polish, keeping improvements.
-
-    Why: Gaussians of neighbouring widths (T/2j vs T/2(j+1)) are nearly
-    interchangeable, so many local minima differ only by which width sits where; a
-    swap jumps between them, which random restarts do only by luck. Each swapped start
-    runs LM with the loose tolerance; if it ends below `cost`, it is continued to the
-    tight one; both ends are recorded. Returns (cost, LM iterations used, status of the
-    LM that produced the kept means)."""
-    tt = np.empty(N)
-    cc = np.empty(N)
-    used = 0
-    for _r in range(rounds):
-        improved = False
-        for q in range(pairs.shape[0]):
-            a = pairs[q, 0]
-            b = pairs[q, 1]
-            for j in range(N):
-                tt[j] = tau[j]
-            tt[a] = tau[b]
-            tt[b] = tau[a]
-            v, it, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cc, w)
-            _record(v, cc, tt, st, mres, mc, mtau, N)
-            if v < cost * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
-                v, it2, st = _lm(z, T, N, sigma, tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cc, w)
-                it += it2
-                _record(v, cc, tt, st, mres, mc, mtau, N)
-            used += it
-            if v < cost * (1.0 - PROMISING):
-                cost = v
-                status = st
-                improved = True
-                for j in range(N):
-                    tau[j] = tt[j]
-                    c[j] = cc[j]
-        if not improved:
-            break
-    return cost, used, status
+# The search's moves from a series' current best means, written inside the entry points
+# that use them rather than as jitted helpers: numba compiles every jitted function as a
+# module of its own with its callees linked in and optimised again, so each helper between
+# `_lm` and an entry point costs `_lm`'s, `evaluate`'s and BVLS's optimisation once more
+# (about 4-5 s of the cold compile each; benchmarks/results/time_to_result.md, "Fewer
+# compiled levels"). The pair swaps therefore appear twice, in pass 1 and in the cohort
+# pass: the same lines, which a change must keep the same.
+#
+# Pair swaps: exchange the means of Gaussian pairs and re-polish, keeping improvements.
+# Why: Gaussians of neighbouring widths (T/2j vs T/2(j+1)) are nearly interchangeable, so
+# many local minima differ only by which width sits where; a swap jumps between them,
+# which random restarts do only by luck. Each swapped start runs LM with the loose
+# tolerance; if it ends below the current cost it is continued to the tight one; both
+# ends are recorded; rounds stop after one without improvement.
+#
+# Perturbation rounds (iterated local search, pass 1 only): each round perturbs the
+# current means n_perturb ways (row k of kinds/vals: per mean 0 keep, 1 replace by
+# vals[k, j], 2 add vals[k, j], 3 + i put it at mean i + vals[k, j]; clipped to [0, 1]),
+# polishes each (loose tolerance), and moves to the round's best if it is lower (polished
+# tight); stops after a round without improvement.
 
 
 @njit(cache=True, nogil=True, fastmath=FM)
@@ -564,7 +544,7 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
         taus = np.empty((S, N))
         costs = np.empty(S)
         cc = np.empty(N)
-        cp = np.empty(N)  # the perturbation rounds' weights, trial means and round best
+        cp = np.empty(N)  # scratch of the moves: weights, trial means, a perturbation round's best
         tt = np.empty(N)
         bt = np.empty(N)
         used = 0
@@ -600,21 +580,42 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
                     for j in range(N):
                         tau_out[p, j] = taus[s, j]
                         c_out[p, j] = cc[j]
-        if swap_rounds > 0 and N > 1:
-            best, it, status = _swap_search(z, T, N, sigmas[p], tau_out[p], c_out[p], best, np.int64(status), lo, hi,
-                                            kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter,
-                                            mres[p], mc[p], mtau[p], w)
-            used += it
-        if perturb_rounds > 0 and n_perturb > 0:
+        # the pair swaps, then the perturbation rounds, then one more round of swaps if those
+        # improved the fit (the moves: the comment above _alone_batch_rows)
+        tau = tau_out[p]
+        rounds = swap_rounds
+        perturbed = False
+        while True:
+            if rounds > 0 and N > 1:
+                for _r in range(rounds):
+                    improved = False
+                    for q in range(pairs.shape[0]):
+                        a = pairs[q, 0]
+                        b = pairs[q, 1]
+                        for j in range(N):
+                            tt[j] = tau[j]
+                        tt[a] = tau[b]
+                        tt[b] = tau[a]
+                        v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cp, w)
+                        _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
+                        if v < best * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
+                            v, it2, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
+                            it += it2
+                            _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
+                        used += it
+                        if v < best * (1.0 - PROMISING):
+                            best = v
+                            status = st
+                            improved = True
+                            for j in range(N):
+                                tau[j] = tt[j]
+                                c_out[p, j] = cp[j]
+                    if not improved:
+                        break
+            if perturbed or not (perturb_rounds > 0 and n_perturb > 0):
+                break
+            perturbed = True
             before = best
-            # Iterated local search: each round perturbs the current means n_perturb ways (row k
-            # of kinds/vals: per mean 0 keep, 1 replace by vals[k, j], 2 add vals[k, j], 3 + i
-            # put it at mean i + vals[k, j]; clipped to [0, 1]), polishes each (loose
-            # tolerance), and moves to the round's best if it is lower (polished tight); stops
-            # after a round without improvement. Written here, not as a jitted helper: every
-            # compiled function that calls _lm re-optimises _lm's code linked into it
-            # (benchmarks/results/time_to_result.md, "Two compiled levels fewer").
-            tau = tau_out[p]
             for r in range(perturb_rounds):
                 bv = np.inf
                 for q in range(n_perturb):
@@ -649,11 +650,7 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
                 for j in range(N):
                     tau[j] = bt[j]
                     c_out[p, j] = cp[j]
-            if best < before and swap_rounds > 0 and N > 1:
-                best, it, status = _swap_search(z, T, N, sigmas[p], tau_out[p], c_out[p], best, np.int64(status), lo, hi,
-                                                kaufman, max_iter, ftol, ftol_explore, np.int64(1), pairs, swap_iter,
-                                                mres[p], mc[p], mtau[p], w)
-                used += it
+            rounds = 1 if best < before and swap_rounds > 0 else 0
         cost_out[p] = best
         iters_out[p] = used
         status_out[p] = status
@@ -722,11 +719,35 @@ def _pool_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin
                 for j in range(N):
                     tau_io[p, j] = taus[bi, j]
                     c_out[p, j] = bc[j]
-                if swap_rounds > 0 and N > 1:
-                    cost, it, status = _swap_search(z, T, N, sigmas[p], tau_io[p], c_out[p], cost, np.int64(status), lo, hi,
-                                                    kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs,
-                                                    swap_iter, mres[p], mc[p], mtau[p], w)
-                    used += it
+                if swap_rounds > 0 and N > 1:  # the pair swaps of pass 1 (the comment above _alone_batch_rows)
+                    tau = tau_io[p]
+                    tt = np.empty(N)
+                    cp = np.empty(N)
+                    for _r in range(swap_rounds):
+                        improved = False
+                        for q in range(pairs.shape[0]):
+                            a = pairs[q, 0]
+                            b = pairs[q, 1]
+                            for j in range(N):
+                                tt[j] = tau[j]
+                            tt[a] = tau[b]
+                            tt[b] = tau[a]
+                            v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cp, w)
+                            _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
+                            if v < cost * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
+                                v, it2, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
+                                it += it2
+                                _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
+                            used += it
+                            if v < cost * (1.0 - PROMISING):
+                                cost = v
+                                status = st
+                                improved = True
+                                for j in range(N):
+                                    tau[j] = tt[j]
+                                    c_out[p, j] = cp[j]
+                        if not improved:
+                            break
         cost_out[p] = cost
         iters_io[p] += used
         status_io[p] = status

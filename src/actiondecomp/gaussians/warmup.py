@@ -20,7 +20,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 35  # 31-36 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "Two compiled levels fewer")
+EXPECTED_SECONDS = 25  # 19-27 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "Fewer compiled levels")
 
 
 def compile_kernels() -> float:
