@@ -8,9 +8,9 @@ and only the best few converged; this asks whether the moves could be too: rank 
 series' moves by a cheap predictor and converge only the m best.
 
 For every bank series, from the search's state before the moves (swaps: after the
-screened starts and their polishes; perturbations: after the swaps too, as the
-perturbation rounds see it; `fit_gaussians` with cohort_rounds 0 and the later phases
-off), every move of the first round is
+screened starts and their polishes; perturbations: after the swaps too; `fit_gaussians`
+with cohort_rounds 0 and the later phases off, so the atlas screen, which in the search
+follows the perturbation rounds, has also run), every move of the first round is
 - scored by the bounded linear fit at the moved means (`linear_residuals`), and by 3
   LM iterations from them (`polish_starts(max_iter=3)`), and
 - converged with the exploration tolerance (`polish_starts(ftol=explore_ftol)`).
@@ -36,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import actiondecomp as ad  # noqa: E402
 from _provenance import results_header  # noqa: E402
 from actiondecomp.gaussians.fit import linear_residuals, perturbation_table, polish_starts  # noqa: E402
+from actiondecomp.gaussians.options import AUTO_COUNTS  # noqa: E402
 from bank import Bank  # noqa: E402
 
 N = 6
@@ -107,10 +108,11 @@ def main():
     t0 = time.perf_counter()
     bank = Bank()
     opts = ad.FitOptions()
-    kinds, vals = perturbation_table(N, opts.perturb_rounds * 30, opts.seed)
+    n_perturb = AUTO_COUNTS["n_perturb"][0]  # a round's perturbations where the atlas has rows (N = 6)
+    kinds, vals = perturbation_table(N, opts.perturb_rounds * n_perturb, opts.seed)
     phases = [
         ("pair swaps, round 1", {"swap_rounds": 0, "n_perturb": 0}, swaps),
-        ("perturbations, round 1", {"n_perturb": 0}, perturbations(kinds[:30], vals[:30])),
+        ("perturbations, round 1", {"n_perturb": 0}, perturbations(kinds[:n_perturb], vals[:n_perturb])),
     ]
     lines = [
         f"Bank: {len(bank)} series (benchmarks/results/bank.md), N = {N}, c in [-1, 1]; the library's default "
@@ -136,7 +138,7 @@ def main():
     text = "\n".join([
         "# Screening the search's moves before converging them", "",
         "Not kept. A screen cheap enough to matter misses many of the improvements the moves exist for: of the "
-        f"series where a perturbation improves the fit, the best 3 of 30 by the 3-iteration screen hold one in "
+        f"series where a perturbation improves the fit, the best 3 of {n_perturb} by the 3-iteration screen hold one in "
         f"{pe:.1%}; of those where a swap does, the best 5 of 15 hold one in {sw:.1%}, for about a third of the "
         "iterations. Where a move lands is decided by the LM path from it, not by the fit near its start.", "",
         *notes, "", *lines, "",

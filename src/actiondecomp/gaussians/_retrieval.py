@@ -49,13 +49,18 @@ def series_shapes(series) -> np.ndarray:
     return D
 
 
+def _empty(N: int):
+    """A table without series: shapes (0, SHAPE_POINTS), rows (0, N), offsets [0]."""
+    return np.zeros((0, SHAPE_POINTS)), np.zeros((0, N)), np.zeros(1, np.int64)
+
+
 @lru_cache(maxsize=None)
 def _load(name: str, n_gaussians: int):
     path = Path(__file__).with_name(RETRIEVAL_FILES[name])
     N = int(n_gaussians)
     with np.load(path) as d:
         if f"rows_n{N}" not in d.files:
-            return np.zeros((0, SHAPE_POINTS)), np.zeros((0, N)), np.zeros(1, np.int64)
+            return _empty(N)
         shapes = np.array(d[f"shape_n{N}"], float)
         rows = np.clip(np.array(d[f"rows_n{N}"], float), 0.0, 1.0)
         offsets = np.array(d[f"offsets_n{N}"], np.int64)
@@ -70,7 +75,7 @@ def retrieval_table(name: str, n_gaussians: int):
     empty (M = 0) when it holds none for that N, or name is "none". Read-only."""
     N = int(n_gaussians)
     if name == "none":
-        return np.zeros((0, SHAPE_POINTS)), np.zeros((0, N)), np.zeros(1, np.int64)
+        return _empty(N)
     if name not in RETRIEVAL_FILES:
         raise ValueError(f"retrieval must be 'none' or one of {', '.join(map(repr, RETRIEVAL_FILES))}, got {name!r}")
     return _load(name, N)
