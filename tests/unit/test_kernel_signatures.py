@@ -36,3 +36,21 @@ def test_linearise_on_a_read_only_series_reuses_the_compiled_kernel():
     r = linearise(z, [0.3, 0.7])[1]
     assert set(_kernels.evaluate.signatures) == before
     assert np.allclose(r, linearise(z.copy(), [0.3, 0.7])[1])
+
+
+def test_every_kind_of_fit_runs_the_one_compiled_row_loop():
+    """Pass 1, cohort passes, the atlas screen, fits from previous fits, the bare polish
+    and the linear fits all run `_rows`; a placeholder of another dtype or rank, or a
+    Python float where an int goes, would compile (and cache) a second specialisation."""
+    import actiondecomp as ad
+    from actiondecomp.gaussians import _kernels
+    from actiondecomp.gaussians.fit import linear_residuals, polish_starts
+
+    zs = [np.sin(np.linspace(0.0, 3.0, 40)), np.cos(np.linspace(0.0, 2.0, 30))]
+    fits = ad.fit_gaussians(zs, 2, n_random_starts=2, n_perturb=1, perturb_rounds=1, cohort_rounds=1)
+    ad.fit_gaussians(zs, 2, previous=fits, cohort_rounds=0)
+    ad.fit_gaussians(zs[:1], 1, None, strategy="single", jacobian="kaufman")
+    ad.fit_gaussians(zs, 6, n_random_starts=3, swap_pairs="adjacent", groups=[0, 1], retrieval="jumps")
+    polish_starts(zs[0], [[0.3, 0.7]], max_iter=5)
+    linear_residuals(zs, [[0.3, 0.7], [0.2, 0.4]], owners=[0, 1])
+    assert len(_kernels._rows.signatures) == 1

@@ -10,23 +10,27 @@ The local solver is projected Levenberg-Marquardt on the variable-projection
 functional r(tau) = z - Phi(tau) c(tau), c(tau) the bounded least-squares weights
 (BVLS on the N x N normal equations), with the exact Golub-Pereyra Jacobian on the
 free columns (or Kaufman's approximation), means boxed in [0, 1]. Series run in
-parallel: each entry point (`alone_batch`, `pool_batch`, ...) splits its rows into
-chunks that Python threads run through a compiled, GIL-free loop (``_*_rows``), as
-many threads as numba's thread count (`numba.set_num_threads`); each series' result
-depends only on its own data, so results do not depend on the thread count or the
-chunks.
+parallel: each Python entry point (`alone_batch`, `pool_batch`, `polish_owned`,
+`linear_owned`) splits its rows into chunks that Python threads run through the one
+compiled, GIL-free row loop `_rows`, as many threads as numba's thread count
+(`numba.set_num_threads`); each series' result depends only on its own data, so
+results do not depend on the thread count or the chunks.
 
-Compile time: numba compiles each jitted function on first use and LLVM optimises
-every caller's module with its callees linked in, so the cost grows with the depth
-of the call chain and with every distinct signature. Kept small here: only the
-entry points (``_*_rows``, `evaluate`, `make_work`) are cached and loaded by later
-processes, callees are compiled only when an entry point is; the search's moves are
-written inside the entry points that use them rather than as jitted helpers of their own
-(each helper that calls `_lm` is one more module re-optimising `_lm`'s linked code), so
-nothing stands between `_lm` and an entry point; no argument is passed
-as a literal constant (``np.bool_(True)``, ``np.int64(1)``), which would compile a
-specialisation per constant; and no ``parallel=True`` (numba's parallel functions
-compile their loop body twice, as a kernel and inside the outer function).
+Compile time: numba compiles each jitted function on first use as a module of its
+own, and LLVM optimises every caller's module with its callees linked in, so the cost
+grows with the depth of the call chain, with every compiled function that links the
+local solver, and with every distinct signature. Kept small here: one compiled row
+loop, `_rows`, runs pass 1, the cohort pass, the polishes and the linear fits (a
+`kind` argument chooses), so `_lm`, `evaluate` and BVLS are linked and optimised into
+one caller, not four; the search's moves are written inside it rather than as jitted
+helpers (each helper that calls `_lm` would be one more module re-optimising `_lm`'s
+linked code); only `_rows`, `evaluate` and `make_work` are cached and loaded by later
+processes, callees are compiled only when they are; no argument is passed as a
+literal constant (``np.bool_(True)``, ``np.int64(1)``), which would compile a
+specialisation per constant, and every call passes the same argument types (unused
+arrays as placeholders of the right dtype and rank); and no ``parallel=True``
+(numba's parallel functions compile their loop body twice, as a kernel and inside the
+outer function).
 `actiondecomp.gaussians.warmup` compiles them ahead of the first fit.
 
 Arrays are stored (N, T) so the inner loops over samples are contiguous.
@@ -502,13 +506,12 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
         mtau[pos, j] = tau[j]
 
 
-# The search's moves from a series' current best means, written inside the entry points
-# that use them rather than as jitted helpers: numba compiles every jitted function as a
-# module of its own with its callees linked in and optimised again, so each helper between
-# `_lm` and an entry point costs `_lm`'s, `evaluate`'s and BVLS's optimisation once more
-# (about 4-5 s of the cold compile each; benchmarks/results/time_to_result.md, "Fewer
-# compiled levels"). The pair swaps therefore appear twice, in pass 1 and in the cohort
-# pass: the same lines, which a change must keep the same.
+# The search's moves from a series' current best means, written inside `_rows` rather
+# than as jitted helpers: numba compiles every jitted function as a module of its own
+# with its callees linked in and optimised again, so each helper between `_lm` and the
+# row loop would cost `_lm`'s, `evaluate`'s and BVLS's optimisation once more (about
+# 4-5 s of the cold compile each; benchmarks/results/time_to_result.md, "Fewer compiled
+# levels"). Pass 1 and the cohort pass run the same lines of swaps.
 #
 # Pair swaps: exchange the means of Gaussian pairs and re-polish, keeping improvements.
 # Why: Gaussians of neighbouring widths (T/2j vs T/2(j+1)) are nearly interchangeable, so
@@ -524,66 +527,165 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
 # tight); stops after a round without improvement.
 
 
+# The kinds of row loop of `_rows`: one compiled entry point runs them all, so that LLVM
+# optimises the local solver's linked code once, not once per entry point (each entry
+# point is a module of its own with `_lm`, `evaluate` and BVLS linked in again).
+ALONE, POOL, POLISH, LINEAR = 0, 1, 2, 3
+
+
 @njit(cache=True, nogil=True, fastmath=FM)
-def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max_iter, ftol, ftol_explore,
-                swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
-                tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
-    """Pass 1, every series alone. Every start (S, N) runs `screen_iter` LM iterations and
-    the n_keep best continue to convergence (n_keep = 0: every start runs to convergence);
-    the best goes through `swap_rounds` rounds of pair swaps, then `perturb_rounds` rounds
-    of n_perturb perturbations, then (if those improved it) swaps again.
-    iters_out: every LM iteration spent on the series; status_out: the stopping reason of
-    the LM that produced the kept means; mres, mc, mtau (P, B[, N]): minima buffers
-    (filled with inf / 0 by the caller)."""
+def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_keep, screen_iter, n_keep, kaufman,
+          max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds,
+          perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
+    """Rows r0..r1-1 of one of four loops (`kind`); the arguments a kind does not use are
+    not read.
+
+    ALONE (pass 1, every series alone; rows = the starts (S, N)): every start runs
+    `screen_iter` LM iterations and the n_keep best continue to convergence (n_keep = 0:
+    every start runs to convergence); the best goes through `swap_rounds` rounds of pair
+    swaps, then `perturb_rounds` rounds of n_perturb perturbations (kinds, vals), then (if
+    those improved it) swaps again. Writes tau_io, c_out, cost_out, iters_io (every LM
+    iteration spent on the series), status_io (the stopping reason of the LM that produced
+    the kept means) and the minima buffers mres, mc, mtau (P, B[, N]; filled with inf / 0
+    by the caller).
+
+    POOL (one cohort pass, or the atlas or retrieval screen; rows = the pool (M, N),
+    row_index = each series' group g, row_start = where each group's rows start): series p
+    starts from its current means tau_io[p] (re-evaluated: same cost and weights as when
+    they were found) and screens rows[row_start[g]:row_start[g + 1]]: the bounded linear
+    fit at every row, the lin_keep best run `screen_iter` LM iterations, the n_keep best of
+    those converge. The best replaces the current means only if lower (then swaps follow),
+    so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
+
+    POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
+    convergence; tau_io, c_out (Q, N), cost_out, iters_io, status_io (Q,) per start.
+
+    LINEAR (rows = means (Q, N), row q on series row_index[q]): the bounded linear fit at
+    the given means (no LM step): c_out (Q, N) and 0.5 SSR cost_out (Q,).
+    """
     N = sigmas.shape[1]
-    S = starts.shape[0]
+    if kind == POLISH:
+        for q in range(r0, r1):
+            p = row_index[q]
+            T = Ts[p]
+            w = make_work(T, N)
+            for j in range(N):
+                tau_io[q, j] = min(max(rows[q, j], 0.0), 1.0)
+            v, it, st = _lm(Z[p, :T], T, N, sigmas[p], tau_io[q], lo, hi, kaufman, max_iter, ftol,
+                            1e-10, 1e-12, c_out[q], w)
+            cost_out[q] = v
+            iters_io[q] = it
+            status_io[q] = st
+        return
+    if kind == LINEAR:
+        for q in range(r0, r1):
+            p = row_index[q]
+            T = Ts[p]
+            w = make_work(T, N)
+            cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], rows[q], lo, hi, np.bool_(False), np.bool_(False),
+                                   np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+            for j in range(N):
+                c_out[q, j] = w.c[j]
+        return
     for p in range(r0, r1):
         T = Ts[p]
         z = Z[p, :T]
         w = make_work(T, N)
-        taus = np.empty((S, N))
-        costs = np.empty(S)
         cc = np.empty(N)
         cp = np.empty(N)  # scratch of the moves: weights, trial means, a perturbation round's best
         tt = np.empty(N)
         bt = np.empty(N)
         used = 0
-        status = 0
-        direct = S == 1 or n_keep == 0
-        best = np.inf
-        for s in range(S):
-            for j in range(N):
-                taus[s, j] = min(max(starts[s, j], 0.0), 1.0)
-            v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter if direct else screen_iter,
-                            ftol, 1e-10, 1e-12, cc, w)
-            costs[s] = v
-            used += it
-            if direct:
-                _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
-                if v < best:
-                    best = v
-                    status = st
-                    for j in range(N):
-                        tau_out[p, j] = taus[s, j]
-                        c_out[p, j] = cc[j]
-        if not direct:
-            order = np.argsort(costs)
-            for q in range(min(n_keep, S)):
-                s = order[q]
-                v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol,
-                                1e-10, 1e-12, cc, w)
+        if kind == ALONE:
+            S = rows.shape[0]
+            taus = np.empty((S, N))
+            costs = np.empty(S)
+            status = 0
+            direct = S == 1 or n_keep == 0
+            best = np.inf
+            for s in range(S):
+                for j in range(N):
+                    taus[s, j] = min(max(rows[s, j], 0.0), 1.0)
+                v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter if direct else screen_iter,
+                                ftol, 1e-10, 1e-12, cc, w)
+                costs[s] = v
                 used += it
-                _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
-                if v < best:
-                    best = v
-                    status = st
+                if direct:
+                    _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
+                    if v < best:
+                        best = v
+                        status = st
+                        for j in range(N):
+                            tau_io[p, j] = taus[s, j]
+                            c_out[p, j] = cc[j]
+            if not direct:
+                order = np.argsort(costs)
+                for q in range(min(n_keep, S)):
+                    s = order[q]
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol,
+                                    1e-10, 1e-12, cc, w)
+                    used += it
+                    _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
+                    if v < best:
+                        best = v
+                        status = st
+                        for j in range(N):
+                            tau_io[p, j] = taus[s, j]
+                            c_out[p, j] = cc[j]
+            rounds = swap_rounds
+            n_rounds = perturb_rounds
+        else:
+            best = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), np.bool_(True), w.phi,
+                            w.dphi, w.c, w.free, w.r, w.J, w)
+            for j in range(N):
+                c_out[p, j] = w.c[j]
+            g = row_index[p]
+            a0 = row_start[g]
+            M = row_start[g + 1] - a0
+            status = status_io[p]
+            bi = -1
+            if M > 0:
+                lin = np.empty(M)
+                for m in range(M):
+                    lin[m] = evaluate(z, T, N, sigmas[p], rows[a0 + m], lo, hi, kaufman, np.bool_(False),
+                                      np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+                order = np.argsort(lin)
+                n_lin = min(lin_keep, M)
+                taus = np.empty((n_lin, N))
+                costs = np.empty(n_lin)
+                for q in range(n_lin):
                     for j in range(N):
-                        tau_out[p, j] = taus[s, j]
-                        c_out[p, j] = cc[j]
+                        taus[q, j] = rows[a0 + order[q], j]
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[q], lo, hi, kaufman, screen_iter, ftol, 1e-10, 1e-12,
+                                    cc, w)
+                    costs[q] = v
+                    used += it
+                order2 = np.argsort(costs)
+                bv = best
+                bst = 0
+                for q in range(min(n_keep, n_lin)):
+                    s = order2[q]
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12,
+                                    cc, w)
+                    used += it
+                    _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
+                    if v < bv * (1.0 - PROMISING):
+                        bv = v
+                        bi = s
+                        bst = st
+                        for j in range(N):
+                            bt[j] = cc[j]
+                if bi >= 0:
+                    best = bv
+                    status = bst
+                    for j in range(N):
+                        tau_io[p, j] = taus[bi, j]
+                        c_out[p, j] = bt[j]
+            rounds = swap_rounds if bi >= 0 else 0  # swaps only from a new best
+            n_rounds = 0  # no perturbation rounds in a cohort pass
         # the pair swaps, then the perturbation rounds, then one more round of swaps if those
-        # improved the fit (the moves: the comment above _alone_batch_rows)
-        tau = tau_out[p]
-        rounds = swap_rounds
+        # improved the fit (the moves: the comment above `_rows`)
+        tau = tau_io[p]
         perturbed = False
         while True:
             if rounds > 0 and N > 1:
@@ -612,11 +714,11 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
                                 c_out[p, j] = cp[j]
                     if not improved:
                         break
-            if perturbed or not (perturb_rounds > 0 and n_perturb > 0):
+            if perturbed or not (n_rounds > 0 and n_perturb > 0):
                 break
             perturbed = True
             before = best
-            for r in range(perturb_rounds):
+            for r in range(n_rounds):
                 bv = np.inf
                 for q in range(n_perturb):
                     k = r * n_perturb + q
@@ -652,139 +754,11 @@ def _alone_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep
                     c_out[p, j] = cp[j]
             rounds = 1 if best < before and swap_rounds > 0 else 0
         cost_out[p] = best
-        iters_out[p] = used
-        status_out[p] = status
-
-
-@njit(cache=True, nogil=True, fastmath=FM)
-def _pool_batch_rows(r0, r1, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep, kaufman, max_iter,
-               ftol, ftol_explore, swap_rounds, pairs, swap_iter, tau_io, c_out, cost_out, iters_io, status_io,
-               mres, mc, mtau):
-    """One cohort pass. Series p starts from its current means tau_io[p] (re-evaluated:
-    same cost and weights as when they were found) and screens the pool rows of its group,
-    pool[pool_start[g]:pool_start[g + 1]], g = group[p]: the bounded linear fit at every
-    row, the lin_keep best run `screen_iter` LM iterations, the n_keep best of those
-    converge. The best replaces the current means only if lower (then swaps follow), so a
-    pass never raises a series' residual. iters_io, status_io, minima buffers updated."""
-    N = sigmas.shape[1]
-    for p in range(r0, r1):
-        T = Ts[p]
-        z = Z[p, :T]
-        w = make_work(T, N)
-        cc = np.empty(N)
-        cost = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), np.bool_(True), w.phi, w.dphi,
-                        w.c, w.free, w.r, w.J, w)
-        for j in range(N):
-            c_out[p, j] = w.c[j]
-        g = group[p]
-        a = pool_start[g]
-        M = pool_start[g + 1] - a
-        used = 0
-        status = status_io[p]
-        if M > 0:
-            lin = np.empty(M)
-            for m in range(M):
-                lin[m] = evaluate(z, T, N, sigmas[p], pool[a + m], lo, hi, kaufman, np.bool_(False), np.bool_(True),
-                                  w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
-            order = np.argsort(lin)
-            L = min(lin_keep, M)
-            taus = np.empty((L, N))
-            costs = np.empty(L)
-            for q in range(L):
-                for j in range(N):
-                    taus[q, j] = pool[a + order[q], j]
-                v, it, st = _lm(z, T, N, sigmas[p], taus[q], lo, hi, kaufman, screen_iter, ftol, 1e-10, 1e-12, cc,
-                                w)
-                costs[q] = v
-                used += it
-            order2 = np.argsort(costs)
-            best = cost
-            bi = -1
-            bc = np.empty(N)
-            bst = 0
-            for q in range(min(n_keep, L)):
-                s = order2[q]
-                v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cc, w)
-                used += it
-                _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
-                if v < best * (1.0 - PROMISING):
-                    best = v
-                    bi = s
-                    bst = st
-                    for j in range(N):
-                        bc[j] = cc[j]
-            if bi >= 0:
-                cost = best
-                status = bst
-                for j in range(N):
-                    tau_io[p, j] = taus[bi, j]
-                    c_out[p, j] = bc[j]
-                if swap_rounds > 0 and N > 1:  # the pair swaps of pass 1 (the comment above _alone_batch_rows)
-                    tau = tau_io[p]
-                    tt = np.empty(N)
-                    cp = np.empty(N)
-                    for _r in range(swap_rounds):
-                        improved = False
-                        for q in range(pairs.shape[0]):
-                            a = pairs[q, 0]
-                            b = pairs[q, 1]
-                            for j in range(N):
-                                tt[j] = tau[j]
-                            tt[a] = tau[b]
-                            tt[b] = tau[a]
-                            v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cp, w)
-                            _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
-                            if v < cost * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
-                                v, it2, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
-                                it += it2
-                                _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
-                            used += it
-                            if v < cost * (1.0 - PROMISING):
-                                cost = v
-                                status = st
-                                improved = True
-                                for j in range(N):
-                                    tau[j] = tt[j]
-                                    c_out[p, j] = cp[j]
-                        if not improved:
-                            break
-        cost_out[p] = cost
-        iters_io[p] += used
+        if kind == ALONE:
+            iters_io[p] = used
+        else:
+            iters_io[p] += used
         status_io[p] = status
-
-
-@njit(cache=True, nogil=True, fastmath=FM)
-def _polish_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
-                 iters_out, status_out):
-    """LM from many starts: start q (tau0[q], (Q, N)) belongs to series owners[q] (rows of Z).
-    Parallel over starts; each result depends on its start and its series only."""
-    N = sigmas.shape[1]
-    for q in range(r0, r1):
-        p = owners[q]
-        T = Ts[p]
-        w = make_work(T, N)
-        for j in range(N):
-            tau_out[q, j] = min(max(tau0[q, j], 0.0), 1.0)
-        v, it, st = _lm(Z[p, :T], T, N, sigmas[p], tau_out[q], lo, hi, kaufman, max_iter, ftol,
-                        1e-10, 1e-12, c_out[q], w)
-        cost_out[q] = v
-        iters_out[q] = it
-        status_out[q] = st
-
-
-@njit(cache=True, nogil=True, fastmath=FM)
-def _linear_owned_rows(r0, r1, Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
-    """Weights c_out (Q, N) and 0.5 SSR cost_out (Q,) of the bounded linear fit at the given
-    means (no LM step), row q on series owners[q]."""
-    N = sigmas.shape[1]
-    for q in range(r0, r1):
-        p = owners[q]
-        T = Ts[p]
-        w = make_work(T, N)
-        cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], tau0[q], lo, hi, np.bool_(False), np.bool_(False),
-                               np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
-        for j in range(N):
-            c_out[q, j] = w.c[j]
 
 
 # ------------------------------------------------------------------ entry points
@@ -805,29 +779,49 @@ def _over_rows(kernel, n_rows, *args):
         list(pool.map(lambda ab: kernel(ab[0], ab[1], *args), zip(edges[:-1], edges[1:])))
 
 
-def alone_batch(Z, *args):
-    """Pass 1 over every row of Z (P, Tmax); arguments and outputs as `_alone_batch_rows`."""
-    _over_rows(_alone_batch_rows, Z.shape[0], Z, *args)
+# Placeholders for the arguments of `_rows` a kind does not read (the dtypes and ranks of
+# the real ones, so that every call has the one signature compiled and cached).
+_NO_INT = np.zeros(1, dtype=np.int64)
+_NO_INT2 = np.zeros((1, 1), dtype=np.int64)
+_NO_FLOAT2 = np.zeros((1, 1))
+_NO_FLOAT3 = np.zeros((1, 1, 1))
 
 
-def pool_batch(Z, *args):
-    """One cohort pass over every row of Z; arguments and outputs as `_pool_batch_rows`."""
-    _over_rows(_pool_batch_rows, Z.shape[0], Z, *args)
+def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max_iter, ftol, ftol_explore,
+                swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
+                tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
+    """Pass 1 over every row of Z (P, Tmax); the ALONE loop of `_rows`."""
+    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, 0, screen_iter, n_keep,
+               kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
+               perturb_rounds, perturb_iter, tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau)
 
 
-def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, *args):
-    """LM from every start tau0 (Q, N); arguments and outputs as `_polish_owned_rows`."""
-    _over_rows(_polish_owned_rows, tau0.shape[0], Z, Ts, sigmas, lo, hi, owners, tau0, *args)
+def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep, kaufman, max_iter,
+               ftol, ftol_explore, swap_rounds, pairs, swap_iter, tau_io, c_out, cost_out, iters_io, status_io,
+               mres, mc, mtau):
+    """One cohort pass (or screen) over every row of Z; the POOL loop of `_rows`."""
+    _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep,
+               kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, _NO_INT2, _NO_FLOAT2, 0, 0, 1,
+               tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau)
+
+
+def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
+                 iters_out, status_out):
+    """LM from every start tau0 (Q, N), start q on series owners[q]; the POLISH loop of `_rows`."""
+    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, 0, 1, 0, kaufman,
+               max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
+               iters_out, status_out, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
 
 def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
-    """Bounded linear fit at every row of tau0 (Q, N); as `_linear_owned_rows`. One entry
-    point for the linear fit at given means, whether a row per series or many: each
-    entry point is compiled with the whole chain below it."""
-    _over_rows(_linear_owned_rows, tau0.shape[0], Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out)
+    """Bounded linear fit at every row of tau0 (Q, N), row q on series owners[q]; the LINEAR
+    loop of `_rows` (whether a row per series, for `previous=`, or many)."""
+    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, 0, 1, 0, False, 1, 0.0,
+               0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT,
+               _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
 
-ENTRY_POINTS = (_alone_batch_rows, _pool_batch_rows, _polish_owned_rows, _linear_owned_rows, evaluate, make_work)
+ENTRY_POINTS = (_rows, evaluate, make_work)
 
 
 def cache_is_warm() -> bool:

@@ -6,10 +6,11 @@ numba compiles `actiondecomp.gaussians._kernels` on first use and caches the
 machine code beside the module (``src/actiondecomp/gaussians/__pycache__``, or
 numba's own cache folder when that is not writable, or ``NUMBA_CACHE_DIR``);
 every later process, workflow jobs included, loads it from there in well under
-a second. This module runs one tiny fit through every kernel entry point the
+a second. This module runs one tiny fit through every kind of row loop the
 library's fits use (pass 1, a cohort pass, a pass from previous fits, the bare
-local solver), so that the compilation happens at set-up (``make``) with a
-one-line message instead of inside the first fit or the first workflow job.
+local solver, the linear fits: all one compiled function, `_kernels._rows`), so
+that the compilation happens at set-up (``make``) with a one-line message instead
+of inside the first fit or the first workflow job.
 Warm, it only loads the cache. The kernels' signatures do not depend on N, T,
 the options or the data, so these fits cover every later call.
 """
@@ -24,7 +25,7 @@ EXPECTED_SECONDS = 25  # 19-27 s in a fresh process on an idle machine (benchmar
 
 
 def compile_kernels() -> float:
-    """Run one tiny fit through each kernel entry point; returns the seconds it took."""
+    """Run one tiny fit through each kind of row loop; returns the seconds it took."""
     import numpy as np
 
     from .fit import fit_gaussians, linear_residuals, polish_starts
