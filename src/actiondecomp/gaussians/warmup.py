@@ -21,7 +21,7 @@ import sys
 import time
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 25  # 19-27 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "Fewer compiled levels")
+EXPECTED_SECONDS = 20  # 17-22 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "One compiled row loop")
 
 
 def compile_kernels() -> float:
