@@ -121,8 +121,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("part", choices=("compile", "study", "rules", "target"))
     ap.add_argument("--checkout", type=Path, default=REPO)
-    ap.add_argument("command", nargs="*")
-    a = ap.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # what follows "--" is the target's command, taken apart by hand: argparse gives a
+    # positional nargs="*" its (empty) value before it reaches an option such as --checkout
+    command = argv[argv.index("--") + 1:] if "--" in argv else []
+    a = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
+    a.command = command
+    if a.part == "target" and not command:
+        ap.error("target needs a command after --")
     checkout = a.checkout.resolve()
     if a.part != "rules":
         print("| what | wall s | CPU s | load before / after | commit | command |\n|---|---|---|---|---|---|")
