@@ -88,7 +88,7 @@ spm:
 calibration:
   n_cohorts: 200
   batches: 4
-  # the cohorts' ST search: study (decomposition.fit, ~11 CPU-s a cohort) or light (the
+  # the cohorts' ST search: study (decomposition.fit, ~10 CPU-s a cohort) or light (the
   # atlas screen and one cohort pass, ~2.5 CPU-s: similar false-positive rates, but more
   # power than the study's own fit has; benchmarks/results/calibration_default.md)
   search: study
