@@ -824,6 +824,12 @@ def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
 ENTRY_POINTS = (_rows, evaluate, make_work)
 
 
+def cache_path() -> str:
+    """The folder of numba's cache of these kernels (beside the module, or numba's user cache
+    folder when that is not writable, or under NUMBA_CACHE_DIR)."""
+    return _rows.stats.cache_path
+
+
 def cache_is_warm() -> bool:
     """True if numba's cache holds every compiled entry point for the current source (nothing is
     compiled to find out: the index numba itself reads, empty when missing or stale)."""

@@ -513,9 +513,7 @@ class _Run:
     """The state of one call's search over P series (kernel arrays), pass by pass."""
 
     def __init__(self, series, N, lo, hi, pairs, kaufman, ints, ftol, explore_ftol):
-        from . import _kernels  # numba (~0.2 s to import) loads on the first fit, not with the package
-
-        self.k = _kernels
+        self.k = _compiled_kernels()  # numba (~0.2 s to import) loads on the first fit, not with the package
         self.series, self.N, self.lo, self.hi, self.pairs, self.kaufman = series, N, lo, hi, pairs, kaufman
         self.o, self.ftol, self.explore_ftol = ints, ftol, explore_ftol
         P = len(series)
@@ -606,6 +604,15 @@ class _Run:
         return out
 
 
+def _compiled_kernels():
+    """The compiled kernels module, compiled into numba's cache first if it is cold (once,
+    however many processes start together: `warmup.compile_once`)."""
+    from . import _kernels, warmup
+
+    warmup.compile_once()
+    return _kernels
+
+
 def _pack(series, N):
     """Series padded into Z (P, Tmax), lengths Ts (P,), widths sigmas (P, N)."""
     P = len(series)
@@ -644,8 +651,7 @@ def polish_starts(zs, starts, owners=None, c_bounds=(-1.0, 1.0), *, max_iter: in
     Each start's result depends on its start and its series only. Used to map a series'
     local minima (benchmarks/build_bank.py).
     """
-    from . import _kernels
-
+    _kernels = _compiled_kernels()
     series, _ = check_series(zs)
     starts, owners = _owned_starts(series, starts, owners)
     Q, N = starts.shape
@@ -661,8 +667,7 @@ def polish_starts(zs, starts, owners=None, c_bounds=(-1.0, 1.0), *, max_iter: in
 
 def linear_residuals(zs, taus, owners=None, c_bounds=(-1.0, 1.0)) -> np.ndarray:
     """Residual norms (Q,) of the bounded linear fit at fixed means taus (Q, N), row q on series owners[q]."""
-    from . import _kernels
-
+    _kernels = _compiled_kernels()
     series, _ = check_series(zs)
     taus, owners = _owned_starts(series, taus, owners)
     Q, N = taus.shape
@@ -682,8 +687,7 @@ def linearise(z, tau, c_bounds=None, jacobian: str = "golub-pereyra"):
     (Golub-Pereyra or Kaufman), exactly as the kernels' LM sees them; used to
     cross-check the kernels against the reference numbers.
     """
-    from . import _kernels
-
+    _kernels = _compiled_kernels()
     (z,), _ = check_series([z])
     z = np.array(z, dtype=float)  # a writeable copy: a read-only one (pandas' to_numpy) is another kernel signature
     tau = np.array(tau, dtype=float)
