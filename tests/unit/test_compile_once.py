@@ -1,13 +1,13 @@
 """Processes that find numba's cache cold together compile the kernels once: the first
 takes a lock beside the cache and compiles, the others wait, see the cache warm and
-load it (actiondecomp.gaussians.warmup.compile_under_lock)."""
+load it (actiondecomp.gaussians._cache.compile_under_lock)."""
 
 from __future__ import annotations
 
 import threading
 import time
 
-from actiondecomp.gaussians import warmup
+from actiondecomp.gaussians import _cache as warmup
 
 
 def test_two_cold_starts_compile_once(tmp_path):

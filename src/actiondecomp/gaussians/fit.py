@@ -606,11 +606,22 @@ class _Run:
 
 def _compiled_kernels():
     """The compiled kernels module, compiled into numba's cache first if it is cold (once,
-    however many processes start together: `warmup.compile_once`)."""
-    from . import _kernels, warmup
+    however many processes start together: `_cache.compile_once`)."""
+    from . import _cache, _kernels
 
-    warmup.compile_once()
+    _cache.compile_once(run_every_kernel)
     return _kernels
+
+
+def run_every_kernel() -> None:
+    """One tiny fit through each kind of compiled row loop (pass 1, a cohort pass, a fit
+    from previous fits, the bare polish, the linear fits): what compiles them, or loads
+    them from numba's cache (`actiondecomp.gaussians.warmup`)."""
+    zs = [np.sin(np.linspace(0.0, 3.0, 40)), np.cos(np.linspace(0.0, 2.0, 30))]
+    fits = fit_gaussians(zs, 2, n_random_starts=2, n_perturb=1, perturb_rounds=1, cohort_rounds=1)  # pass 1, pool
+    fit_gaussians(zs, 2, previous=fits, cohort_rounds=0)  # from previous fits
+    polish_starts(zs[0], [[0.3, 0.7]])
+    linear_residuals(zs[0], [[0.3, 0.7]])
 
 
 def _pack(series, N):
