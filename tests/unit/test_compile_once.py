@@ -47,7 +47,7 @@ def test_without_a_lock_file_it_still_compiles(tmp_path):
     assert done == [1]
 
 
-def test_the_kernels_say_where_their_cache_is():
+def test_the_kernels_cache_is_where_numba_keeps_it():
     from actiondecomp.gaussians import _kernels
 
-    assert _kernels.cache_path() == _kernels._rows.stats.cache_path and _kernels.cache_path()
+    assert {k.stats.cache_path for k in _kernels.ENTRY_POINTS} == {warmup.cache_path()} and warmup.cache_path()

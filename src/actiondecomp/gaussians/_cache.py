@@ -21,6 +21,26 @@ LOCK_NAME = "actiondecomp-kernels.lock"  # in numba's cache folder of the kernel
 _checked = False  # compile_once has run in this process
 
 
+def cache_path() -> str:
+    """The folder of numba's cache of the kernels (beside `_kernels`, or numba's user cache
+    folder when that is not writable, or under NUMBA_CACHE_DIR)."""
+    from ._kernels import ENTRY_POINTS
+
+    return ENTRY_POINTS[0].stats.cache_path  # every entry point shares the module's cache folder
+
+
+def cache_is_warm() -> bool:
+    """True if numba's cache holds every compiled entry point of `_kernels` for its current
+    source (nothing is compiled to find out: the index numba itself reads, empty when
+    missing or stale)."""
+    from ._kernels import ENTRY_POINTS
+
+    try:
+        return all(bool(k._cache._cache_file._load_index()) for k in ENTRY_POINTS)
+    except (AttributeError, OSError):  # another numba's internals: say cold, compiling is always correct
+        return False
+
+
 @contextlib.contextmanager
 def _exclusive(path):
     """An exclusive lock on the file `path` (created if missing), held while the block
@@ -65,7 +85,6 @@ def compile_once(compile_kernels, announce: bool = True) -> bool:
     if _checked:
         return False
     _checked = True  # before compiling: compile_kernels' own fits come back here
-    from . import _kernels
 
     def compile_():
         if announce:
@@ -73,6 +92,6 @@ def compile_once(compile_kernels, announce: bool = True) -> bool:
                   file=sys.stderr, flush=True)
         compile_kernels()
 
-    return compile_under_lock(os.path.join(_kernels.cache_path(), LOCK_NAME), _kernels.cache_is_warm, compile_)
+    return compile_under_lock(os.path.join(cache_path(), LOCK_NAME), cache_is_warm, compile_)
 
 

@@ -602,7 +602,10 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_k
             costs = np.empty(S)
             status = 0
             direct = S == 1 or n_keep == 0
-            best = np.inf
+            # direct: every start runs to convergence in the first loop, whose weights and
+            # stopping reasons are kept for the second; else the n_keep best screened converge
+            cs = np.empty((S if direct else 0, N))
+            sts = np.empty(S if direct else 0, np.int64)
             for s in range(S):
                 for j in range(N):
                     taus[s, j] = min(max(rows[s, j], 0.0), 1.0)
@@ -611,27 +614,29 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_k
                 costs[s] = v
                 used += it
                 if direct:
-                    _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
-                    if v < best:
-                        best = v
-                        status = st
-                        for j in range(N):
-                            tau_io[p, j] = taus[s, j]
-                            c_out[p, j] = cc[j]
-            if not direct:
-                order = np.argsort(costs)
-                for q in range(min(n_keep, S)):
-                    s = order[q]
+                    sts[s] = st
+                    for j in range(N):
+                        cs[s, j] = cc[j]
+            order = np.arange(S) if direct else np.argsort(costs)
+            best = np.inf
+            for q in range(S if direct else min(n_keep, S)):
+                s = order[q]
+                if direct:
+                    v = costs[s]
+                    st = sts[s]
+                    for j in range(N):
+                        cc[j] = cs[s, j]
+                else:
                     v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol,
                                     1e-10, 1e-12, cc, w)
                     used += it
-                    _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
-                    if v < best:
-                        best = v
-                        status = st
-                        for j in range(N):
-                            tau_io[p, j] = taus[s, j]
-                            c_out[p, j] = cc[j]
+                _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
+                if v < best:
+                    best = v
+                    status = st
+                    for j in range(N):
+                        tau_io[p, j] = taus[s, j]
+                        c_out[p, j] = cc[j]
             rounds = swap_rounds
             n_rounds = perturb_rounds
         else:
@@ -822,18 +827,3 @@ def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
 
 
 ENTRY_POINTS = (_rows, evaluate, make_work)
-
-
-def cache_path() -> str:
-    """The folder of numba's cache of these kernels (beside the module, or numba's user cache
-    folder when that is not writable, or under NUMBA_CACHE_DIR)."""
-    return _rows.stats.cache_path
-
-
-def cache_is_warm() -> bool:
-    """True if numba's cache holds every compiled entry point for the current source (nothing is
-    compiled to find out: the index numba itself reads, empty when missing or stale)."""
-    try:
-        return all(bool(k._cache._cache_file._load_index()) for k in ENTRY_POINTS)
-    except (AttributeError, OSError):  # another numba's internals: say cold, compiling is always correct
-        return False

@@ -25,7 +25,7 @@ from __future__ import annotations
 import sys
 import time
 
-from ._cache import EXPECTED_SECONDS, compile_once
+from ._cache import EXPECTED_SECONDS, cache_is_warm, compile_once
 
 
 def compile_kernels() -> float:
@@ -38,7 +38,6 @@ def compile_kernels() -> float:
 
 
 def main(argv=None) -> int:
-    from ._kernels import cache_is_warm
     from .fit import run_every_kernel
 
     cold = not cache_is_warm()
