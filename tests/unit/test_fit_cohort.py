@@ -124,6 +124,30 @@ def test_passes_over_chunks_with_an_outside_pool_equal_the_librarys_own(jump_ser
         assert np.array_equal(a.minima_residual, b.minima_residual)
 
 
+def test_series_of_one_length_sharing_a_screens_bases_each_get_their_own_groups_fit(jump_series):
+    """A cohort pass visits the series by group and length, and neighbours that screen the
+    same rows share each row's basis and Gram factor: each series must still get the
+    bits it gets screening alone, its own group's rows and no other's."""
+    T = min(z.size for z in jump_series)
+    zs = [z[:T] for z in jump_series[:18]]  # one length: only the group tells the series' rows apart
+    groups = np.arange(len(zs)) % 2
+    # few rows screened by LM: the linear fits' ranking decides which (with more, every
+    # row of these small pools would be screened whatever the ranking)
+    options = {"pool_screen": 2, "pool_polish": 1}
+    first = ad.fit_gaussians(zs, cohort_rounds=0, **options)
+    pool = cohort_pool(first, groups=groups)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)  # one chunk: every series of a group and length in one visit
+        together = ad.fit_gaussians(zs, previous=first, pool=pool, groups=groups, **options)
+    finally:
+        numba.set_num_threads(threads)
+    for z, f, g, t in zip(zs, first, groups, together):
+        alone = ad.fit_gaussians([z], previous=[f], pool=pool, groups=[g], **options)[0]
+        assert np.array_equal(alone.tau, t.tau) and np.array_equal(alone.c, t.c)
+        assert alone.n_iter == t.n_iter and np.array_equal(alone.minima_residual, t.minima_residual)
+
+
 def test_decompose_many_over_chunks_equals_one_call():
     b = simulate_cohort(seed=5)
     Ys = b.angles[:7]

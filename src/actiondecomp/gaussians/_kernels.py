@@ -34,6 +34,13 @@ outer function).
 `actiondecomp.gaussians.warmup` compiles them ahead of the first fit.
 
 Arrays are stored (N, T) so the inner loops over samples are contiguous.
+
+Shared bases: a cohort pass and the atlas screen make the bounded linear fit of every
+series at every row of its group's pool (about 1,700 fits a series in the study, a
+fifth of its fit). The basis, its Gram matrix and the Gram matrix's Cholesky factor at
+a row depend on the row and the series' length and widths only, so series of one group
+and length are visited together and make them once per row (`_linear_given`); each
+series' fit is the same arithmetic as its own `evaluate`, so the same bits.
 """
 
 from __future__ import annotations
@@ -56,7 +63,13 @@ def _chol_solve_free(A, rhs, free, n, out, L, idx):
     """Solve A_FF x_F = rhs_F by Cholesky with a tiny ridge (rank deficiency never
     gives NaN); out[~free] untouched. L (>= n, >= n) and idx (>= n) are workspace."""
     m = _chol_factor_free(A, free, n, L, idx)
-    # forward then backward substitution, in place in out's free entries
+    _chol_subst(L, idx, m, rhs, out)
+
+
+@njit(fastmath=FM)
+def _chol_subst(L, idx, m, rhs, out):
+    """Forward then backward substitution with the factor L[:m, :m] of the free block
+    idx[:m]: out[idx] = (L L')^-1 rhs[idx], in place in out's free entries."""
     for a in range(m):
         s = rhs[idx[a]]
         for k in range(a):
@@ -326,6 +339,45 @@ def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, phi, dphi, c
     return 0.5 * cost
 
 
+@njit(fastmath=FM)
+def _linear_given(z, T, N, phi, A, L, lo, hi, c, free, r, work):
+    """The bounded linear fit of evaluate(refit, no Jacobian), from a basis phi (N, T), its
+    Gram matrix A and A's Cholesky factor L with every column free (`_chol_factor_free`),
+    made once for every series of one length that screens these means. The same
+    arithmetic as `evaluate`, so the same bits. Returns 0.5 * SSR; c, free, r written."""
+    b = work.b
+    for a in range(N):
+        s = 0.0
+        for i in range(T):
+            s += phi[a, i] * z[i]
+        b[a] = s
+    idx = work.wi
+    for a in range(N):
+        free[a] = True
+        idx[a] = a
+    x = work.y
+    _chol_subst(L, idx, N, b, x)
+    inside = True
+    for a in range(N):
+        if x[a] < lo[a] or x[a] > hi[a]:
+            inside = False
+    if inside:  # BVLS's first solve is this one, and it stops there
+        for a in range(N):
+            c[a] = x[a]
+    else:
+        bvls(A, b, lo, hi, N, c, free, work.wf, work.wi, work.wb)
+    for i in range(T):
+        r[i] = z[i]
+    for a in range(N):
+        ca = c[a]
+        for i in range(T):
+            r[i] -= phi[a, i] * ca
+    cost = 0.0
+    for i in range(T):
+        cost += r[i] * r[i]
+    return 0.5 * cost
+
+
 Work = namedtuple(
     "Work",
     "A b wf wi wb L Gi y PD dr K tn g H Hd step rhs mv L2 wi2 "
@@ -533,8 +585,19 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
 ALONE, POOL, POLISH, LINEAR = 0, 1, 2, 3
 
 
+@njit(fastmath=FM)
+def _same_screen(p, q, group, Ts, sigmas):
+    """Whether series p and q screen the same rows with the same basis (group, length, widths)."""
+    if group[p] != group[q] or Ts[p] != Ts[q]:
+        return False
+    for j in range(sigmas.shape[1]):
+        if sigmas[p, j] != sigmas[q, j]:
+            return False
+    return True
+
+
 @njit(cache=True, nogil=True, fastmath=FM)
-def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_keep, screen_iter, n_keep, kaufman,
+def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, lin_keep, screen_iter, n_keep, kaufman,
           max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds,
           perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
     """Rows r0..r1-1 of one of four loops (`kind`); the arguments a kind does not use are
@@ -550,11 +613,14 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_k
     by the caller).
 
     POOL (one cohort pass, or the atlas or retrieval screen; rows = the pool (M, N),
-    row_index = each series' group g, row_start = where each group's rows start): series p
-    starts from its current means tau_io[p] (re-evaluated: same cost and weights as when
-    they were found) and screens rows[row_start[g]:row_start[g + 1]]: the bounded linear
-    fit at every row, the lin_keep best run `screen_iter` LM iterations, the n_keep best of
-    those converge. The best replaces the current means only if lower (then swaps follow),
+    row_index = each series' group g, row_start = where each group's rows start; the
+    series visited in the order visit[r0:r1]): series p starts from its current means
+    tau_io[p] (re-evaluated: same cost and weights as when they were found) and screens
+    rows[row_start[g]:row_start[g + 1]]: the bounded linear fit at every row, the lin_keep
+    best run `screen_iter` LM iterations, the n_keep best of those converge. Consecutive
+    series of `visit` with one group, length and widths share each row's basis, Gram
+    matrix and Cholesky factor for the linear fits (`_linear_given`: the same bits as
+    each series making its own). The best replaces the current means only if lower (then swaps follow),
     so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
 
     POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
@@ -587,7 +653,11 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_k
             for j in range(N):
                 c_out[q, j] = w.c[j]
         return
-    for p in range(r0, r1):
+    blk_start = r0  # the POOL block of series sharing the linear fits' bases: visit[blk_start:blk_end]
+    blk_end = r0
+    lin_blk = np.empty((0, 0))
+    for q0 in range(r0, r1):
+        p = visit[q0] if kind == POOL else q0
         T = Ts[p]
         z = Z[p, :T]
         w = make_work(T, N)
@@ -650,10 +720,29 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, lin_k
             status = status_io[p]
             bi = -1
             if M > 0:
-                lin = np.empty(M)
-                for m in range(M):
-                    lin[m] = evaluate(z, T, N, sigmas[p], rows[a0 + m], lo, hi, kaufman, np.bool_(False),
-                                      np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+                if q0 >= blk_end:
+                    blk_start = q0
+                    blk_end = q0 + 1
+                    while blk_end < r1 and _same_screen(visit[blk_end], p, row_index, Ts, sigmas):
+                        blk_end += 1
+                    lin_blk = np.empty((blk_end - blk_start, M))
+                    wk = make_work(T, N)
+                    for m in range(M):
+                        _basis(rows[a0 + m], T, sigmas[p], N, wk.phi, wk.dphi)
+                        for a in range(N):
+                            for bc in range(a + 1):
+                                s = 0.0
+                                for i in range(T):
+                                    s += wk.phi[a, i] * wk.phi[bc, i]
+                                wk.A[a, bc] = s
+                                wk.A[bc, a] = s
+                            wk.free[a] = True
+                        _chol_factor_free(wk.A, wk.free, N, wk.L, wk.wi)
+                        for u in range(blk_end - blk_start):
+                            pu = visit[blk_start + u]
+                            lin_blk[u, m] = _linear_given(Z[pu, :T], T, N, wk.phi, wk.A, wk.L, lo, hi, wk.c,
+                                                          wk.free, wk.r, wk)
+                lin = lin_blk[q0 - blk_start]
                 order = np.argsort(lin)
                 n_lin = min(lin_keep, M)
                 taus = np.empty((n_lin, N))
@@ -796,7 +885,7 @@ def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max
                 swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
                 tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
     """Pass 1 over every row of Z (P, Tmax); the ALONE loop of `_rows`."""
-    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, 0, screen_iter, n_keep,
+    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, screen_iter, n_keep,
                kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
                perturb_rounds, perturb_iter, tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau)
 
@@ -804,8 +893,12 @@ def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max
 def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep, kaufman, max_iter,
                ftol, ftol_explore, swap_rounds, pairs, swap_iter, tau_io, c_out, cost_out, iters_io, status_io,
                mres, mc, mtau):
-    """One cohort pass (or screen) over every row of Z; the POOL loop of `_rows`."""
-    _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep,
+    """One cohort pass (or screen) over every row of Z; the POOL loop of `_rows`. The series
+    are visited sorted by group, length and widths, so that those screening the same rows
+    with the same basis are neighbours and share it (each series' result is its own)."""
+    visit = np.lexsort(tuple(sigmas[:, j] for j in range(sigmas.shape[1] - 1, -1, -1)) + (Ts, group))
+    _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, visit.astype(np.int64),
+               lin_keep, screen_iter, n_keep,
                kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, _NO_INT2, _NO_FLOAT2, 0, 0, 1,
                tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau)
 
@@ -813,7 +906,7 @@ def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_
 def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
                  iters_out, status_out):
     """LM from every start tau0 (Q, N), start q on series owners[q]; the POLISH loop of `_rows`."""
-    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, 0, 1, 0, kaufman,
+    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, kaufman,
                max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
                iters_out, status_out, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
@@ -821,7 +914,7 @@ def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, t
 def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
     """Bounded linear fit at every row of tau0 (Q, N), row q on series owners[q]; the LINEAR
     loop of `_rows` (whether a row per series, for `previous=`, or many)."""
-    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, 0, 1, 0, False, 1, 0.0,
+    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, False, 1, 0.0,
                0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT,
                _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
