@@ -40,7 +40,11 @@ series at every row of its group's pool (about 1,700 fits a series in the study,
 fifth of its fit). The basis, its Gram matrix and the Gram matrix's Cholesky factor at
 a row depend on the row and the series' length and widths only, so series of one group
 and length are visited together and make them once per row (`_linear_given`); each
-series' fit is the same arithmetic as its own `evaluate`, so the same bits.
+series' fit is the same arithmetic as its own `evaluate`, so the same bits. Only the
+lowest `lin_keep` of those fits are used, so each series first bounds its cost at every
+row from below from the unconstrained fit (`_linear_bound`: a few N x N sums, no
+bounded solve, no residual) and makes the bounded fit only at rows that can still be
+among the lowest (`_screened_linear`): the same rows kept, in the same order.
 """
 
 from __future__ import annotations
@@ -378,6 +382,83 @@ def _linear_given(z, T, N, phi, A, L, lo, hi, c, free, r, work):
     return 0.5 * cost
 
 
+EPS = np.finfo(np.float64).eps
+
+
+@njit(fastmath=FM)
+def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
+    """A lower bound on the 0.5 SSR that `_linear_given` computes at this row (phi, A, L as
+    there; zz = z'z), without the bounded solve: with x the (ridge) unconstrained fit,
+    g = Phi'(z - Phi x) and any c in the box, ||z - Phi c||^2 = ||z - Phi x||^2
+    - 2 g'(c - x) + (c - x)'A(c - x) >= ||z - Phi x||^2 - 2 sum_a |g_a| max|c_a - x_a|,
+    less every rounding error of the sums (forward error bounds, 4x over, from z'z, the
+    Gram matrix and |x|: Phi >= 0) and of the cost `_linear_given` computes. Valid for
+    any x; -inf or NaN (no bound) when a weight is unbounded."""
+    b = work.b
+    for a in range(N):
+        s = 0.0
+        for i in range(T):
+            s += phi[a, i] * z[i]
+        b[a] = s
+    idx = work.wi
+    for a in range(N):
+        idx[a] = a
+    x = work.y
+    _chol_subst(L, idx, N, b, x)
+    nz = np.sqrt(zz)
+    eps_t = 4.0 * (T + 2 * N + 8) * EPS
+    f0 = zz  # ||z - Phi x||^2 = z'z - 2 b'x + x'Ax
+    mag = zz  # the magnitudes its rounding errors scale with
+    pen = 0.0
+    cmax = nz  # ||z|| + sum_a max|c_a| ||phi_a||: of the computed cost's
+    for a in range(N):
+        ax = 0.0
+        axa = 0.0
+        for bc in range(N):
+            ax += A[a, bc] * x[bc]
+            axa += A[a, bc] * abs(x[bc])
+        na = np.sqrt(A[a, a])
+        f0 += x[a] * (ax - 2.0 * b[a])
+        mag += abs(x[a]) * (2.0 * na * nz + axa)
+        g = abs(b[a] - ax) + eps_t * (na * nz + axa)
+        pen += g * max(abs(lo[a] - x[a]), abs(hi[a] - x[a]))
+        cmax += max(abs(lo[a]), abs(hi[a])) * na
+    return 0.5 * (f0 - eps_t * mag - 2.0 * pen) - 0.5 * eps_t * cmax * cmax
+
+
+@njit(fastmath=FM)
+def _screened_linear(z, T, N, phis, grams, factors, bound, n_lin, lo, hi, work):
+    """The screen's linear-fit values (M,) at rows phis, grams, factors (M, ...): the
+    `_linear_given` cost at every row that can be among the n_lin lowest, +inf at the
+    others. Rows go in the order of their lower bounds (`_linear_bound`); once n_lin costs
+    are known, a row whose bound exceeds the n_lin-th lowest cannot enter, nor can any
+    after it. The n_lin lowest, and their order, are those of every row computed."""
+    M = bound.shape[0]
+    lin = np.full(M, np.inf)
+    if n_lin <= 0:
+        return lin
+    top = np.empty(n_lin)  # the n_lin lowest costs so far; theta their largest once full
+    count = 0
+    theta = np.inf
+    for m in np.argsort(bound):
+        if count >= n_lin and bound[m] > theta:
+            break
+        v = _linear_given(z, T, N, phis[m], grams[m], factors[m], lo, hi, work.c, work.free, work.r, work)
+        lin[m] = v
+        if count < n_lin:
+            top[count] = v
+            count += 1
+            if count == n_lin:
+                theta = top.max()
+        elif v < theta:
+            for k in range(n_lin):
+                if top[k] == theta:
+                    top[k] = v
+                    break
+            theta = top.max()
+    return lin
+
+
 Work = namedtuple(
     "Work",
     "A b wf wi wb L Gi y PD dr K tn g H Hd step rhs mv L2 wi2 "
@@ -655,7 +736,10 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
         return
     blk_start = r0  # the POOL block of series sharing the linear fits' bases: visit[blk_start:blk_end]
     blk_end = r0
-    lin_blk = np.empty((0, 0))
+    phis = np.empty((0, 0, 0))
+    grams = np.empty((0, 0, 0))
+    factors = np.empty((0, 0, 0))
+    bound_blk = np.empty((0, 0))
     for q0 in range(r0, r1):
         p = visit[q0] if kind == POOL else q0
         T = Ts[p]
@@ -725,24 +809,37 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                     blk_end = q0 + 1
                     while blk_end < r1 and _same_screen(visit[blk_end], p, row_index, Ts, sigmas):
                         blk_end += 1
-                    lin_blk = np.empty((blk_end - blk_start, M))
-                    wk = make_work(T, N)
+                    # every row's basis, Gram matrix and factor, made once for the block, and each
+                    # series' lower bound on its linear fit's cost at every row
+                    phis = np.empty((M, N, T))
+                    grams = np.empty((M, N, N))
+                    factors = np.empty((M, N, N))
+                    bound_blk = np.empty((blk_end - blk_start, M))
+                    zz = np.empty(blk_end - blk_start)
+                    for u in range(blk_end - blk_start):
+                        zu = Z[visit[blk_start + u], :T]
+                        s = 0.0
+                        for i in range(T):
+                            s += zu[i] * zu[i]
+                        zz[u] = s
                     for m in range(M):
-                        _basis(rows[a0 + m], T, sigmas[p], N, wk.phi, wk.dphi)
+                        ph = phis[m]
+                        _basis(rows[a0 + m], T, sigmas[p], N, ph, w.dphi)
+                        A = grams[m]
                         for a in range(N):
                             for bc in range(a + 1):
                                 s = 0.0
                                 for i in range(T):
-                                    s += wk.phi[a, i] * wk.phi[bc, i]
-                                wk.A[a, bc] = s
-                                wk.A[bc, a] = s
-                            wk.free[a] = True
-                        _chol_factor_free(wk.A, wk.free, N, wk.L, wk.wi)
+                                    s += ph[a, i] * ph[bc, i]
+                                A[a, bc] = s
+                                A[bc, a] = s
+                            w.free[a] = True
+                        _chol_factor_free(A, w.free, N, factors[m], w.wi)
                         for u in range(blk_end - blk_start):
-                            pu = visit[blk_start + u]
-                            lin_blk[u, m] = _linear_given(Z[pu, :T], T, N, wk.phi, wk.A, wk.L, lo, hi, wk.c,
-                                                          wk.free, wk.r, wk)
-                lin = lin_blk[q0 - blk_start]
+                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, ph, A,
+                                                            factors[m], lo, hi, w)
+                lin = _screened_linear(z, T, N, phis, grams, factors, bound_blk[q0 - blk_start], min(lin_keep, M),
+                                       lo, hi, w)
                 order = np.argsort(lin)
                 n_lin = min(lin_keep, M)
                 taus = np.empty((n_lin, N))
