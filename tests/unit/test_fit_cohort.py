@@ -148,6 +148,20 @@ def test_series_of_one_length_sharing_a_screens_bases_each_get_their_own_groups_
         assert alone.n_iter == t.n_iter and np.array_equal(alone.minima_residual, t.minima_residual)
 
 
+def test_screens_that_make_each_rows_basis_again_give_the_same_fits(jump_series, monkeypatch):
+    """Above `_kernels.MAX_STORED` floats a screen makes each row's basis again where it
+    fits the row instead of keeping every row's: the same fits, bit for bit."""
+    from actiondecomp.gaussians import _kernels
+
+    zs = jump_series[:9]
+    kept = ad.fit_gaussians(zs, seed=2)
+    monkeypatch.setattr(_kernels, "MAX_STORED", 0)
+    again = ad.fit_gaussians(zs, seed=2)
+    for a, b in zip(kept, again):
+        assert np.array_equal(a.tau, b.tau) and np.array_equal(a.c, b.c) and a.n_iter == b.n_iter
+        assert np.array_equal(a.minima_residual, b.minima_residual)
+
+
 def test_decompose_many_over_chunks_equals_one_call():
     b = simulate_cohort(seed=5)
     Ys = b.angles[:7]

@@ -343,6 +343,27 @@ def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, phi, dphi, c
     return 0.5 * cost
 
 
+# floats of the bases a screen keeps per thread (32 MB; the study's screens need 0.7 M); above it,
+# each row's basis is made again at every row fitted (`pool_batch` reads it at each call)
+MAX_STORED = 1 << 22
+
+
+@njit(fastmath=FM)
+def _row_basis(tau, T, sigma, N, phi, A, L, work):
+    """phi (N, T), its Gram matrix A and A's Cholesky factor L with every column free
+    (what `_linear_given` takes), computed as `evaluate` computes them."""
+    _basis(tau, T, sigma, N, phi, work.dphi)
+    for a in range(N):
+        for bc in range(a + 1):
+            s = 0.0
+            for i in range(T):
+                s += phi[a, i] * phi[bc, i]
+            A[a, bc] = s
+            A[bc, a] = s
+        work.free[a] = True
+    _chol_factor_free(A, work.free, N, L, work.wi)
+
+
 @njit(fastmath=FM)
 def _linear_given(z, T, N, phi, A, L, lo, hi, c, free, r, work):
     """The bounded linear fit of evaluate(refit, no Jacobian), from a basis phi (N, T), its
@@ -427,12 +448,13 @@ def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
 
 
 @njit(fastmath=FM)
-def _screened_linear(z, T, N, phis, grams, factors, bound, n_lin, lo, hi, work):
-    """The screen's linear-fit values (M,) at rows phis, grams, factors (M, ...): the
-    `_linear_given` cost at every row that can be among the n_lin lowest, +inf at the
-    others. Rows go in the order of their lower bounds (`_linear_bound`); once n_lin costs
-    are known, a row whose bound exceeds the n_lin-th lowest cannot enter, nor can any
-    after it. The n_lin lowest, and their order, are those of every row computed."""
+def _screened_linear(z, T, N, rows, sigma, stored, phis, grams, factors, bound, n_lin, lo, hi, work):
+    """The screen's linear-fit values (M,) at rows (M, N): the `_linear_given` cost at
+    every row that can be among the n_lin lowest, +inf at the others. Rows go in the order
+    of their lower bounds (`_linear_bound`); once n_lin costs are known, a row whose bound
+    exceeds the n_lin-th lowest cannot enter, nor can any after it. The n_lin lowest, and
+    their order, are those of every row computed. phis, grams, factors (M, ...) hold each
+    row's `_row_basis` when `stored`, else slot 0 is scratch for it."""
     M = bound.shape[0]
     lin = np.full(M, np.inf)
     if n_lin <= 0:
@@ -443,7 +465,11 @@ def _screened_linear(z, T, N, phis, grams, factors, bound, n_lin, lo, hi, work):
     for m in np.argsort(bound):
         if count >= n_lin and bound[m] > theta:
             break
-        v = _linear_given(z, T, N, phis[m], grams[m], factors[m], lo, hi, work.c, work.free, work.r, work)
+        k = m
+        if not stored:
+            k = 0
+            _row_basis(rows[m], T, sigma, N, phis[0], grams[0], factors[0], work)
+        v = _linear_given(z, T, N, phis[k], grams[k], factors[k], lo, hi, work.c, work.free, work.r, work)
         lin[m] = v
         if count < n_lin:
             top[count] = v
@@ -678,9 +704,9 @@ def _same_screen(p, q, group, Ts, sigmas):
 
 
 @njit(cache=True, nogil=True, fastmath=FM)
-def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, lin_keep, screen_iter, n_keep, kaufman,
-          max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds,
-          perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
+def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, max_stored, lin_keep, screen_iter,
+          n_keep, kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
+          perturb_rounds, perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
     """Rows r0..r1-1 of one of four loops (`kind`); the arguments a kind does not use are
     not read.
 
@@ -700,9 +726,11 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
     rows[row_start[g]:row_start[g + 1]]: the bounded linear fit at every row, the lin_keep
     best run `screen_iter` LM iterations, the n_keep best of those converge. Consecutive
     series of `visit` with one group, length and widths share each row's basis, Gram
-    matrix and Cholesky factor for the linear fits (`_linear_given`: the same bits as
-    each series making its own). The best replaces the current means only if lower (then swaps follow),
-    so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
+    matrix and Cholesky factor for the linear fits (`_row_basis`, `_linear_given`: the
+    same bits as each series making its own), and each series fits only the rows that its
+    lower bounds do not rule out of the lin_keep lowest (`_screened_linear`; max_stored:
+    the floats of bases kept per block). The best replaces the current means only if lower
+    (then swaps follow), so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
 
     POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
     convergence; tau_io, c_out (Q, N), cost_out, iters_io, status_io (Q,) per start.
@@ -740,6 +768,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
     grams = np.empty((0, 0, 0))
     factors = np.empty((0, 0, 0))
     bound_blk = np.empty((0, 0))
+    stored = True
     for q0 in range(r0, r1):
         p = visit[q0] if kind == POOL else q0
         T = Ts[p]
@@ -811,9 +840,10 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                         blk_end += 1
                     # every row's basis, Gram matrix and factor, made once for the block, and each
                     # series' lower bound on its linear fit's cost at every row
-                    phis = np.empty((M, N, T))
-                    grams = np.empty((M, N, N))
-                    factors = np.empty((M, N, N))
+                    stored = M * N * T <= max_stored  # else each row's is made again where it is fitted
+                    phis = np.empty((M if stored else 1, N, T))
+                    grams = np.empty((M if stored else 1, N, N))
+                    factors = np.empty((M if stored else 1, N, N))
                     bound_blk = np.empty((blk_end - blk_start, M))
                     zz = np.empty(blk_end - blk_start)
                     for u in range(blk_end - blk_start):
@@ -823,23 +853,13 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                             s += zu[i] * zu[i]
                         zz[u] = s
                     for m in range(M):
-                        ph = phis[m]
-                        _basis(rows[a0 + m], T, sigmas[p], N, ph, w.dphi)
-                        A = grams[m]
-                        for a in range(N):
-                            for bc in range(a + 1):
-                                s = 0.0
-                                for i in range(T):
-                                    s += ph[a, i] * ph[bc, i]
-                                A[a, bc] = s
-                                A[bc, a] = s
-                            w.free[a] = True
-                        _chol_factor_free(A, w.free, N, factors[m], w.wi)
+                        k = m if stored else 0
+                        _row_basis(rows[a0 + m], T, sigmas[p], N, phis[k], grams[k], factors[k], w)
                         for u in range(blk_end - blk_start):
-                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, ph, A,
-                                                            factors[m], lo, hi, w)
-                lin = _screened_linear(z, T, N, phis, grams, factors, bound_blk[q0 - blk_start], min(lin_keep, M),
-                                       lo, hi, w)
+                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, phis[k],
+                                                            grams[k], factors[k], lo, hi, w)
+                lin = _screened_linear(z, T, N, rows[a0:a0 + M], sigmas[p], stored, phis, grams, factors,
+                                       bound_blk[q0 - blk_start], min(lin_keep, M), lo, hi, w)
                 order = np.argsort(lin)
                 n_lin = min(lin_keep, M)
                 taus = np.empty((n_lin, N))
@@ -982,8 +1002,8 @@ def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max
                 swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
                 tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
     """Pass 1 over every row of Z (P, Tmax); the ALONE loop of `_rows`."""
-    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, screen_iter, n_keep,
-               kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
+    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, 0, screen_iter,
+               n_keep, kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
                perturb_rounds, perturb_iter, tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau)
 
 
@@ -995,7 +1015,7 @@ def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_
     with the same basis are neighbours and share it (each series' result is its own)."""
     visit = np.lexsort(tuple(sigmas[:, j] for j in range(sigmas.shape[1] - 1, -1, -1)) + (Ts, group))
     _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, visit.astype(np.int64),
-               lin_keep, screen_iter, n_keep,
+               MAX_STORED, lin_keep, screen_iter, n_keep,
                kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, _NO_INT2, _NO_FLOAT2, 0, 0, 1,
                tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau)
 
@@ -1003,16 +1023,16 @@ def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_
 def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
                  iters_out, status_out):
     """LM from every start tau0 (Q, N), start q on series owners[q]; the POLISH loop of `_rows`."""
-    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, kaufman,
-               max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
+    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 0, 1, 0,
+               kaufman, max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
                iters_out, status_out, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
 
 def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
     """Bounded linear fit at every row of tau0 (Q, N), row q on series owners[q]; the LINEAR
     loop of `_rows` (whether a row per series, for `previous=`, or many)."""
-    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, False, 1, 0.0,
-               0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT,
+    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 0, 1, 0, False,
+               1, 0.0, 0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT,
                _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
 
