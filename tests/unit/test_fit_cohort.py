@@ -126,8 +126,9 @@ def test_passes_over_chunks_with_an_outside_pool_equal_the_librarys_own(jump_ser
 
 def test_series_of_one_length_sharing_a_screens_bases_each_get_their_own_groups_fit(jump_series):
     """A cohort pass visits the series by group and length, and neighbours that screen the
-    same rows share each row's basis and Gram factor: each series must still get the
-    bits it gets screening alone, its own group's rows and no other's."""
+    same rows share each row's basis and Gram factor for their bounds on the rows' linear
+    fits: each series must still get the bits it gets screening alone, its own group's
+    rows and no other's."""
     T = min(z.size for z in jump_series)
     zs = [z[:T] for z in jump_series[:18]]  # one length: only the group tells the series' rows apart
     groups = np.arange(len(zs)) % 2
@@ -146,20 +147,6 @@ def test_series_of_one_length_sharing_a_screens_bases_each_get_their_own_groups_
         alone = ad.fit_gaussians([z], previous=[f], pool=pool, groups=[g], **options)[0]
         assert np.array_equal(alone.tau, t.tau) and np.array_equal(alone.c, t.c)
         assert alone.n_iter == t.n_iter and np.array_equal(alone.minima_residual, t.minima_residual)
-
-
-def test_screens_that_make_each_rows_basis_again_give_the_same_fits(jump_series, monkeypatch):
-    """Above `_kernels.MAX_STORED` floats a screen makes each row's basis again where it
-    fits the row instead of keeping every row's: the same fits, bit for bit."""
-    from actiondecomp.gaussians import _kernels
-
-    zs = jump_series[:9]
-    kept = ad.fit_gaussians(zs, seed=2)
-    monkeypatch.setattr(_kernels, "MAX_STORED", 0)
-    again = ad.fit_gaussians(zs, seed=2)
-    for a, b in zip(kept, again):
-        assert np.array_equal(a.tau, b.tau) and np.array_equal(a.c, b.c) and a.n_iter == b.n_iter
-        assert np.array_equal(a.minima_residual, b.minima_residual)
 
 
 def test_decompose_many_over_chunks_equals_one_call():

@@ -14,7 +14,7 @@ from actiondecomp.gaussians import _kernels, gaussian_widths
 
 
 def bound_and_cost(z, tau, lo, hi):
-    """The kernel's bound (its Python code: little to compile) and the lower of the
+    """The kernel's bound (its Python code: nothing to compile) and the lower of the
     screen's own linear-fit cost and scipy's bounded least-squares cost, both on the
     0.5 SSR scale, at means tau."""
     T, N = z.size, tau.size
@@ -27,7 +27,7 @@ def bound_and_cost(z, tau, lo, hi):
     work = _kernels.make_work.py_func(T, N)
     bound = _kernels._linear_bound.py_func(z, float(z @ z), T, N, phi, A, L, lo, hi, work)
     # the cost the screen computes (and ranks by), and scipy's of the exact bounded optimum
-    own = _kernels._linear_given.py_func(z, T, N, phi, A, L, lo, hi, work.c, work.free, work.r, work)
+    own = 0.5 * ad.gaussians.linear_residuals(z, tau[None], c_bounds=(lo, hi))[0] ** 2
     fit = lsq_linear(phi.T, z, bounds=(lo, hi), method="bvls", tol=1e-14)
     return bound, min(own, 0.5 * float(np.sum((z - phi.T @ fit.x) ** 2))), fit.x
 

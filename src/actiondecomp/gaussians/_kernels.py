@@ -35,16 +35,15 @@ outer function).
 
 Arrays are stored (N, T) so the inner loops over samples are contiguous.
 
-Shared bases: a cohort pass and the atlas screen make the bounded linear fit of every
-series at every row of its group's pool (about 1,700 fits a series in the study, a
-fifth of its fit). The basis, its Gram matrix and the Gram matrix's Cholesky factor at
-a row depend on the row and the series' length and widths only, so series of one group
-and length are visited together and make them once per row (`_linear_given`); each
-series' fit is the same arithmetic as its own `evaluate`, so the same bits. Only the
-lowest `lin_keep` of those fits are used, so each series first bounds its cost at every
-row from below from the unconstrained fit (`_linear_bound`: a few N x N sums, no
-bounded solve, no residual) and makes the bounded fit only at rows that can still be
-among the lowest (`_screened_linear`): the same rows kept, in the same order.
+Bounded linear screens: a cohort pass and the atlas screen rank the rows of a series'
+pool by the bounded linear fit there (about 1,700 rows a series in the study) and keep
+the lowest `lin_keep`. Each series first bounds its cost at every row from below, from
+the unconstrained fit and the box (`_linear_bound`: a few N x N sums, no bounded solve,
+no residual), and makes the fit (`evaluate`) only at rows whose bound can still be
+among the lowest: the same rows kept, in the same order, as fitting every row. The
+bound needs the row's basis, Gram matrix and Cholesky factor, which depend on the row
+and the series' length and widths only, so the series of one group and length are
+visited together and make them once per row.
 """
 
 from __future__ import annotations
@@ -67,13 +66,7 @@ def _chol_solve_free(A, rhs, free, n, out, L, idx):
     """Solve A_FF x_F = rhs_F by Cholesky with a tiny ridge (rank deficiency never
     gives NaN); out[~free] untouched. L (>= n, >= n) and idx (>= n) are workspace."""
     m = _chol_factor_free(A, free, n, L, idx)
-    _chol_subst(L, idx, m, rhs, out)
-
-
-@njit(fastmath=FM)
-def _chol_subst(L, idx, m, rhs, out):
-    """Forward then backward substitution with the factor L[:m, :m] of the free block
-    idx[:m]: out[idx] = (L L')^-1 rhs[idx], in place in out's free entries."""
+    # forward then backward substitution, in place in out's free entries
     for a in range(m):
         s = rhs[idx[a]]
         for k in range(a):
@@ -343,77 +336,18 @@ def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, phi, dphi, c
     return 0.5 * cost
 
 
-# floats of the bases a screen keeps per thread (32 MB; the study's screens need 0.7 M); above it,
-# each row's basis is made again at every row fitted (`pool_batch` reads it at each call)
-MAX_STORED = 1 << 22
-
-
-@njit(fastmath=FM)
-def _row_basis(tau, T, sigma, N, phi, A, L, work):
-    """phi (N, T), its Gram matrix A and A's Cholesky factor L with every column free
-    (what `_linear_given` takes), computed as `evaluate` computes them."""
-    _basis(tau, T, sigma, N, phi, work.dphi)
-    for a in range(N):
-        for bc in range(a + 1):
-            s = 0.0
-            for i in range(T):
-                s += phi[a, i] * phi[bc, i]
-            A[a, bc] = s
-            A[bc, a] = s
-        work.free[a] = True
-    _chol_factor_free(A, work.free, N, L, work.wi)
-
-
-@njit(fastmath=FM)
-def _linear_given(z, T, N, phi, A, L, lo, hi, c, free, r, work):
-    """The bounded linear fit of evaluate(refit, no Jacobian), from a basis phi (N, T), its
-    Gram matrix A and A's Cholesky factor L with every column free (`_chol_factor_free`),
-    made once for every series of one length that screens these means. The same
-    arithmetic as `evaluate`, so the same bits. Returns 0.5 * SSR; c, free, r written."""
-    b = work.b
-    for a in range(N):
-        s = 0.0
-        for i in range(T):
-            s += phi[a, i] * z[i]
-        b[a] = s
-    idx = work.wi
-    for a in range(N):
-        free[a] = True
-        idx[a] = a
-    x = work.y
-    _chol_subst(L, idx, N, b, x)
-    inside = True
-    for a in range(N):
-        if x[a] < lo[a] or x[a] > hi[a]:
-            inside = False
-    if inside:  # BVLS's first solve is this one, and it stops there
-        for a in range(N):
-            c[a] = x[a]
-    else:
-        bvls(A, b, lo, hi, N, c, free, work.wf, work.wi, work.wb)
-    for i in range(T):
-        r[i] = z[i]
-    for a in range(N):
-        ca = c[a]
-        for i in range(T):
-            r[i] -= phi[a, i] * ca
-    cost = 0.0
-    for i in range(T):
-        cost += r[i] * r[i]
-    return 0.5 * cost
-
-
 EPS = np.finfo(np.float64).eps
 
 
 @njit(fastmath=FM)
 def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
-    """A lower bound on the 0.5 SSR that `_linear_given` computes at this row (phi, A, L as
-    there; zz = z'z), without the bounded solve: with x the (ridge) unconstrained fit,
-    g = Phi'(z - Phi x) and any c in the box, ||z - Phi c||^2 = ||z - Phi x||^2
+    """A lower bound on the 0.5 SSR of the bounded linear fit at this row (`evaluate`'s),
+    from its basis phi (N, T), Gram matrix A, A's Cholesky factor L with every column free
+    (`_chol_factor_free`) and zz = z'z, without the bounded solve: with x the (ridge)
+    unconstrained fit, g = Phi'(z - Phi x) and any c in the box, ||z - Phi c||^2 = ||z - Phi x||^2
     - 2 g'(c - x) + (c - x)'A(c - x) >= ||z - Phi x||^2 - 2 sum_a |g_a| max|c_a - x_a|,
     less every rounding error of the sums (forward error bounds, 4x over, from z'z, the
-    Gram matrix and |x|: Phi >= 0) and of the cost `_linear_given` computes. Valid for
+    Gram matrix and |x|: Phi >= 0) and of the cost `evaluate` computes. Valid for
     any x; -inf or NaN (no bound) when a weight is unbounded."""
     b = work.b
     for a in range(N):
@@ -421,11 +355,17 @@ def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
         for i in range(T):
             s += phi[a, i] * z[i]
         b[a] = s
-    idx = work.wi
+    x = work.y  # L L' x = b, every column free
     for a in range(N):
-        idx[a] = a
-    x = work.y
-    _chol_subst(L, idx, N, b, x)
+        s = b[a]
+        for k in range(a):
+            s -= L[a, k] * x[k]
+        x[a] = s / L[a, a]
+    for a in range(N - 1, -1, -1):
+        s = x[a]
+        for k in range(a + 1, N):
+            s -= L[k, a] * x[k]
+        x[a] = s / L[a, a]
     nz = np.sqrt(zz)
     eps_t = 4.0 * (T + 2 * N + 8) * EPS
     f0 = zz  # ||z - Phi x||^2 = z'z - 2 b'x + x'Ax
@@ -445,44 +385,6 @@ def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
         pen += g * max(abs(lo[a] - x[a]), abs(hi[a] - x[a]))
         cmax += max(abs(lo[a]), abs(hi[a])) * na
     return 0.5 * (f0 - eps_t * mag - 2.0 * pen) - 0.5 * eps_t * cmax * cmax
-
-
-@njit(fastmath=FM)
-def _screened_linear(z, T, N, rows, sigma, stored, phis, grams, factors, bound, n_lin, lo, hi, work):
-    """The screen's linear-fit values (M,) at rows (M, N): the `_linear_given` cost at
-    every row that can be among the n_lin lowest, +inf at the others. Rows go in the order
-    of their lower bounds (`_linear_bound`); once n_lin costs are known, a row whose bound
-    exceeds the n_lin-th lowest cannot enter, nor can any after it. The n_lin lowest, and
-    their order, are those of every row computed. phis, grams, factors (M, ...) hold each
-    row's `_row_basis` when `stored`, else slot 0 is scratch for it."""
-    M = bound.shape[0]
-    lin = np.full(M, np.inf)
-    if n_lin <= 0:
-        return lin
-    top = np.empty(n_lin)  # the n_lin lowest costs so far; theta their largest once full
-    count = 0
-    theta = np.inf
-    for m in np.argsort(bound):
-        if count >= n_lin and bound[m] > theta:
-            break
-        k = m
-        if not stored:
-            k = 0
-            _row_basis(rows[m], T, sigma, N, phis[0], grams[0], factors[0], work)
-        v = _linear_given(z, T, N, phis[k], grams[k], factors[k], lo, hi, work.c, work.free, work.r, work)
-        lin[m] = v
-        if count < n_lin:
-            top[count] = v
-            count += 1
-            if count == n_lin:
-                theta = top.max()
-        elif v < theta:
-            for k in range(n_lin):
-                if top[k] == theta:
-                    top[k] = v
-                    break
-            theta = top.max()
-    return lin
 
 
 Work = namedtuple(
@@ -692,20 +594,9 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
 ALONE, POOL, POLISH, LINEAR = 0, 1, 2, 3
 
 
-@njit(fastmath=FM)
-def _same_screen(p, q, group, Ts, sigmas):
-    """Whether series p and q screen the same rows with the same basis (group, length, widths)."""
-    if group[p] != group[q] or Ts[p] != Ts[q]:
-        return False
-    for j in range(sigmas.shape[1]):
-        if sigmas[p, j] != sigmas[q, j]:
-            return False
-    return True
-
-
 @njit(cache=True, nogil=True, fastmath=FM)
-def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, max_stored, lin_keep, screen_iter,
-          n_keep, kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
+def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, lin_keep, screen_iter, n_keep,
+          kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
           perturb_rounds, perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
     """Rows r0..r1-1 of one of four loops (`kind`); the arguments a kind does not use are
     not read.
@@ -726,10 +617,9 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
     rows[row_start[g]:row_start[g + 1]]: the bounded linear fit at every row, the lin_keep
     best run `screen_iter` LM iterations, the n_keep best of those converge. Consecutive
     series of `visit` with one group, length and widths share each row's basis, Gram
-    matrix and Cholesky factor for the linear fits (`_row_basis`, `_linear_given`: the
-    same bits as each series making its own), and each series fits only the rows that its
-    lower bounds do not rule out of the lin_keep lowest (`_screened_linear`; max_stored:
-    the floats of bases kept per block). The best replaces the current means only if lower
+    matrix and Cholesky factor to bound each one's linear-fit cost at the row from below
+    (`_linear_bound`), and each series makes the linear fit only at the rows its bounds
+    do not rule out of the lin_keep lowest. The best replaces the current means only if lower
     (then swaps follow), so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
 
     POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
@@ -764,11 +654,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
         return
     blk_start = r0  # the POOL block of series sharing the linear fits' bases: visit[blk_start:blk_end]
     blk_end = r0
-    phis = np.empty((0, 0, 0))
-    grams = np.empty((0, 0, 0))
-    factors = np.empty((0, 0, 0))
     bound_blk = np.empty((0, 0))
-    stored = True
     for q0 in range(r0, r1):
         p = visit[q0] if kind == POOL else q0
         T = Ts[p]
@@ -836,14 +722,16 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                 if q0 >= blk_end:
                     blk_start = q0
                     blk_end = q0 + 1
-                    while blk_end < r1 and _same_screen(visit[blk_end], p, row_index, Ts, sigmas):
+                    while blk_end < r1:  # the next series screens the same rows with the same basis?
+                        pn = visit[blk_end]
+                        same = row_index[pn] == g and Ts[pn] == T
+                        for j in range(N):
+                            same = same and sigmas[pn, j] == sigmas[p, j]
+                        if not same:
+                            break
                         blk_end += 1
-                    # every row's basis, Gram matrix and factor, made once for the block, and each
-                    # series' lower bound on its linear fit's cost at every row
-                    stored = M * N * T <= max_stored  # else each row's is made again where it is fitted
-                    phis = np.empty((M if stored else 1, N, T))
-                    grams = np.empty((M if stored else 1, N, N))
-                    factors = np.empty((M if stored else 1, N, N))
+                    # each row's basis, Gram matrix and its factor made once for the block, and
+                    # each series' lower bound on its linear fit's cost at the row
                     bound_blk = np.empty((blk_end - blk_start, M))
                     zz = np.empty(blk_end - blk_start)
                     for u in range(blk_end - blk_start):
@@ -853,13 +741,47 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                             s += zu[i] * zu[i]
                         zz[u] = s
                     for m in range(M):
-                        k = m if stored else 0
-                        _row_basis(rows[a0 + m], T, sigmas[p], N, phis[k], grams[k], factors[k], w)
+                        _basis(rows[a0 + m], T, sigmas[p], N, w.phi, w.dphi)
+                        for a in range(N):
+                            for bc in range(a + 1):
+                                s = 0.0
+                                for i in range(T):
+                                    s += w.phi[a, i] * w.phi[bc, i]
+                                w.A[a, bc] = s
+                                w.A[bc, a] = s
+                            w.free[a] = True
+                        _chol_factor_free(w.A, w.free, N, w.L, w.wi)
                         for u in range(blk_end - blk_start):
-                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, phis[k],
-                                                            grams[k], factors[k], lo, hi, w)
-                lin = _screened_linear(z, T, N, rows[a0:a0 + M], sigmas[p], stored, phis, grams, factors,
-                                       bound_blk[q0 - blk_start], min(lin_keep, M), lo, hi, w)
+                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, w.phi, w.A,
+                                                            w.L, lo, hi, w)
+                # the linear fit (`evaluate`, as when every row was fitted) only at rows that can
+                # be among the n_lin lowest, +inf at the others, in the order of their lower
+                # bounds: once n_lin costs are known, a row whose bound exceeds the n_lin-th
+                # lowest cannot enter, nor can any after it, so the n_lin lowest and their
+                # order are those of every row fitted
+                n_lin = min(lin_keep, M)
+                bound = bound_blk[q0 - blk_start]
+                lin = np.full(M, np.inf)
+                top = np.empty(max(n_lin, 1))  # the n_lin lowest costs so far; theta their largest once full
+                count = 0
+                theta = np.inf
+                for m in np.argsort(bound):
+                    if n_lin == 0 or (count >= n_lin and bound[m] > theta):
+                        break
+                    v = evaluate(z, T, N, sigmas[p], rows[a0 + m], lo, hi, kaufman, np.bool_(False), np.bool_(True),
+                                 w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+                    lin[m] = v
+                    if count < n_lin:
+                        top[count] = v
+                        count += 1
+                        if count == n_lin:
+                            theta = top.max()
+                    elif v < theta:
+                        for kk in range(n_lin):
+                            if top[kk] == theta:
+                                top[kk] = v
+                                break
+                        theta = top.max()
                 order = np.argsort(lin)
                 n_lin = min(lin_keep, M)
                 taus = np.empty((n_lin, N))
@@ -1002,7 +924,7 @@ def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max
                 swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
                 tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
     """Pass 1 over every row of Z (P, Tmax); the ALONE loop of `_rows`."""
-    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, 0, screen_iter,
+    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, screen_iter,
                n_keep, kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
                perturb_rounds, perturb_iter, tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau)
 
@@ -1015,7 +937,7 @@ def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_
     with the same basis are neighbours and share it (each series' result is its own)."""
     visit = np.lexsort(tuple(sigmas[:, j] for j in range(sigmas.shape[1] - 1, -1, -1)) + (Ts, group))
     _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, visit.astype(np.int64),
-               MAX_STORED, lin_keep, screen_iter, n_keep,
+               lin_keep, screen_iter, n_keep,
                kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, _NO_INT2, _NO_FLOAT2, 0, 0, 1,
                tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau)
 
@@ -1023,7 +945,7 @@ def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_
 def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
                  iters_out, status_out):
     """LM from every start tau0 (Q, N), start q on series owners[q]; the POLISH loop of `_rows`."""
-    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 0, 1, 0,
+    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0,
                kaufman, max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
                iters_out, status_out, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
@@ -1031,9 +953,9 @@ def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, t
 def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
     """Bounded linear fit at every row of tau0 (Q, N), row q on series owners[q]; the LINEAR
     loop of `_rows` (whether a row per series, for `previous=`, or many)."""
-    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 0, 1, 0, False,
-               1, 0.0, 0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT,
-               _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
+    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, False,
+               1, 0.0, 0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT,
+               _NO_INT, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
 
 
 ENTRY_POINTS = (_rows, evaluate, make_work)
