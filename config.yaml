@@ -88,9 +88,9 @@ spm:
 calibration:
   n_cohorts: 200
   batches: 4
-  # the cohorts' ST search: study (decomposition.fit, ~10 CPU-s a cohort) or light (the
-  # atlas screen and one cohort pass, ~2.5 CPU-s: similar false-positive rates, but more
-  # power than the study's own fit has; benchmarks/results/calibration_default.md)
+  # the cohorts' ST search: study (decomposition.fit, ~8 CPU-s a cohort) or light (the
+  # atlas screen and one cohort pass, its fits a sixth of the CPU: similar false-positive
+  # rates, but more power than the study's own fit has; benchmarks/results/calibration_default.md)
   search: study
   first_seed: 0
   alpha: 0.05

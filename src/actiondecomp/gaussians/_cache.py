@@ -14,7 +14,7 @@ import os
 import sys
 
 # measured on the 2-core development machine (benchmarks/results/time_to_result.md)
-EXPECTED_SECONDS = 20  # 17-22 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "One compiled row loop")
+EXPECTED_SECONDS = 25  # 19-25 s in a fresh process on an idle machine (benchmarks/results/time_to_result.md, "Bounded linear screens")
 
 LOCK_NAME = "actiondecomp-kernels.lock"  # in numba's cache folder of the kernels
 
