@@ -732,15 +732,16 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                         blk_end += 1
                     # each row's basis, Gram matrix and its factor made once for the block, and
                     # each series' lower bound on its linear fit's cost at the row
-                    bound_blk = np.empty((blk_end - blk_start, M))
+                    bound_blk = np.full((blk_end - blk_start, M), -np.inf)
                     zz = np.empty(blk_end - blk_start)
-                    for u in range(blk_end - blk_start):
+                    # every row is fitted where lin_keep >= M (the retrieval screen): no bounds
+                    for u in range(blk_end - blk_start if lin_keep < M else 0):
                         zu = Z[visit[blk_start + u], :T]
                         s = 0.0
                         for i in range(T):
                             s += zu[i] * zu[i]
                         zz[u] = s
-                    for m in range(M):
+                    for m in range(M if lin_keep < M else 0):
                         _basis(rows[a0 + m], T, sigmas[p], N, w.phi, w.dphi)
                         for a in range(N):
                             for bc in range(a + 1):
