@@ -38,8 +38,8 @@ Arrays are stored (N, T) so the inner loops over samples are contiguous.
 Bounded linear screens: a cohort pass and the atlas screen rank the rows of a series'
 pool by the bounded linear fit there (about 1,700 rows a series in the study) and keep
 the lowest `lin_keep`. Each series first bounds its cost at every row from below, from
-the unconstrained fit and the box (`_linear_bound`: a few N x N sums, no bounded solve,
-no residual), and makes the fit (`evaluate`) only at rows whose bound can still be
+the unconstrained fit and the box (`_linear_bound`: Phi'z and a few N x N sums, no
+bounded solve, no residual), and makes the fit (`evaluate`) only at rows whose bound can still be
 among the lowest: the same rows kept, in the same order, as fitting every row. The
 bound needs the row's basis, Gram matrix and Cholesky factor, which depend on the row
 and the series' length and widths only, so the series of one group and length are
@@ -619,8 +619,9 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
     series of `visit` with one group, length and widths share each row's basis, Gram
     matrix and Cholesky factor to bound each one's linear-fit cost at the row from below
     (`_linear_bound`), and each series makes the linear fit only at the rows its bounds
-    do not rule out of the lin_keep lowest. The best replaces the current means only if lower
-    (then swaps follow), so a pass never raises a series' residual. iters_io, status_io, minima buffers updated.
+    do not rule out of the lin_keep lowest. The best replaces the current means only if
+    lower (then swaps follow), so a pass never raises a series' residual. iters_io,
+    status_io, minima buffers updated.
 
     POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
     convergence; tau_io, c_out (Q, N), cost_out, iters_io, status_io (Q,) per start.
