@@ -14,7 +14,7 @@ from actiondecomp.gaussians import _kernels, gaussian_widths
 
 
 def bound_and_cost(z, tau, lo, hi):
-    """The kernel's bound (its Python code: nothing to compile) and the lower of the
+    """The kernel's bound (its Python code; only its substitution compiles) and the lower of the
     screen's own linear-fit cost and scipy's bounded least-squares cost, both on the
     0.5 SSR scale, at means tau."""
     T, N = z.size, tau.size

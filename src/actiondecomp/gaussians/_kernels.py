@@ -66,7 +66,13 @@ def _chol_solve_free(A, rhs, free, n, out, L, idx):
     """Solve A_FF x_F = rhs_F by Cholesky with a tiny ridge (rank deficiency never
     gives NaN); out[~free] untouched. L (>= n, >= n) and idx (>= n) are workspace."""
     m = _chol_factor_free(A, free, n, L, idx)
-    # forward then backward substitution, in place in out's free entries
+    _chol_subst(L, idx, m, rhs, out)
+
+
+@njit(fastmath=FM)
+def _chol_subst(L, idx, m, rhs, out):
+    """Forward then backward substitution with the factor L[:m, :m] of the free block
+    idx[:m]: out[idx] = (L L')^-1 rhs[idx], in place in out's free entries."""
     for a in range(m):
         s = rhs[idx[a]]
         for k in range(a):
@@ -355,17 +361,11 @@ def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
         for i in range(T):
             s += phi[a, i] * z[i]
         b[a] = s
-    x = work.y  # L L' x = b, every column free
+    idx = work.wi
     for a in range(N):
-        s = b[a]
-        for k in range(a):
-            s -= L[a, k] * x[k]
-        x[a] = s / L[a, a]
-    for a in range(N - 1, -1, -1):
-        s = x[a]
-        for k in range(a + 1, N):
-            s -= L[k, a] * x[k]
-        x[a] = s / L[a, a]
+        idx[a] = a
+    x = work.y
+    _chol_subst(L, idx, N, b, x)  # L L' x = b, every column free
     nz = np.sqrt(zz)
     eps_t = 4.0 * (T + 2 * N + 8) * EPS
     f0 = zz  # ||z - Phi x||^2 = z'z - 2 b'x + x'Ax
