@@ -75,6 +75,21 @@ def test_vectorised_folds_equal_fitting_each_fold_alone():
     assert np.all(expected[dcd, 2] == 0)
 
 
+def test_features_far_from_zero_give_the_posteriors_of_fitting_each_fold_alone():
+    # A feature measured far from zero (an offset of 1e4, its spread 0.1) makes
+    # E[x^2] - E[x]^2 lose about 8 of 16 digits; the folds' moments must not.
+    t = synthetic_table(4, STRONG, participants={"adult_female": 3, "td_child_male": 4, "dcd_child": 3})
+    X = t[default_feature_sets(t)["st1"]].to_numpy()
+    X[:, 0] = 1e4 + 0.1 * X[:, 0]
+    X[:, 1] -= 5e3
+    y = _codes(t)
+    parts = t["participant"].to_numpy()
+    expected = np.empty((len(t), 3))
+    for train, test in lopo_folds(parts):
+        expected[test] = _lda_posteriors(X[train], y[train], X[test], 3)
+    np.testing.assert_allclose(lopo_predict(X, y, parts, 3), expected, atol=1e-10)
+
+
 def test_balanced_accuracy_by_hand():
     y = np.array([0, 0, 0, 0, 1, 1, 2])
     pred = np.array([0, 0, 0, 1, 1, 0, 2])

@@ -124,62 +124,116 @@ def _lda_posteriors(X_train, y_train, X_test, n_classes) -> np.ndarray:
     return prob / prob.sum(axis=1, keepdims=True)
 
 
+class _LopoLDA:
+    """The leave-one-participant-out LDA of `lopo_predict`, with everything that depends
+    on the features and the folds alone computed once (the permutation null refits the
+    same folds with other labels hundreds of times).
+
+    Per fold g, the training rows' means and SDs standardise the features; the pooled
+    within-class covariance of the standardised training rows is
+    S_g = D_g C_g D_g, D_g = diag(1 / sd_g), with C_g the raw one:
+    C_g = (sum over training rows of r r' - sum_k n_gk d_gk d_gk') / n_g, r = x - the
+    features' mean over all rows, d_gk = the fold's class-k training mean less it. So
+    no temporary holds a copy of the data per fold (they are folds x classes x p and
+    folds x p x p, not folds x trials x p). Every sum that involves the labels is
+    weighted by the training indicator, so a held-out participant's labels reach no
+    number of its fold, not even by rounding (tested).
+    """
+
+    def __init__(self, X, participants, max_block: int = 4_000_000):
+        X = np.asarray(X, float)
+        N, p = X.shape
+        self.tests = [test for _, test in lopo_folds(participants)]
+        self.fold_of = np.empty(N, np.int64)
+        for g, test in enumerate(self.tests):
+            self.fold_of[test] = g
+        self.X, self.max_block = X, max_block
+        # sums over a fold's training rows = over all rows less its participant's, about
+        # the mean over all rows (no labels here, so no rounding of theirs reaches a fold)
+        self.xbar = X.mean(axis=0)
+        R = self.R = X - self.xbar
+        s1, s2, s11 = R.sum(axis=0), (R * R).sum(axis=0), R.T @ R
+        G = len(self.tests)
+        self.n = np.empty(G)
+        dm, var = np.empty((G, p)), np.empty((G, p))
+        self.rr = np.empty((G, p, p))  # sum of r r' over the training rows
+        for g, test in enumerate(self.tests):
+            Rt = R[test]
+            n = self.n[g] = N - len(test)
+            dm[g] = (s1 - Rt.sum(axis=0)) / n
+            var[g] = (s2 - (Rt * Rt).sum(axis=0)) / n - dm[g] * dm[g]
+            self.rr[g] = s11 - Rt.T @ Rt
+        self.mean = self.xbar + dm  # (G, p)
+        sd = np.sqrt(np.clip(var, 0.0, None))
+        sd[sd <= 1e-12 * (1.0 + np.abs(self.mean))] = 1.0  # constant feature: no information, stay finite
+        self.D = 1.0 / sd  # (G, p)
+
+    def _training(self, g0: int, g1: int) -> np.ndarray:
+        """(g1 - g0, N) indicator of the training rows of folds g0..g1-1."""
+        W = np.ones((g1 - g0, len(self.X)))
+        rows = np.flatnonzero((self.fold_of >= g0) & (self.fold_of < g1))
+        W[self.fold_of[rows] - g0, rows] = 0.0
+        return W
+
+    def posteriors(self, y, n_classes: int) -> np.ndarray:
+        """Held-out class posteriors (N, n_classes) for class codes y (N,)."""
+        X, R, n, D = self.X, self.R, self.n, self.D
+        y = np.asarray(y, int)
+        N, p = X.shape
+        K = n_classes
+        onehot = np.eye(K)[y]  # (N, K)
+        by_class = (onehot[:, :, None] * R[:, None, :]).reshape(N, -1)  # (N, K p)
+        prob = np.empty((N, K))
+        eye = np.eye(p)
+        step = max(1, self.max_block // max(N * max(K, p), 1))
+        for g0 in range(0, len(self.tests), step):
+            g1 = min(g0 + step, len(self.tests))
+            Wb, nb, Db = self._training(g0, g1), n[g0:g1], D[g0:g1]
+            n_k = Wb @ onehot  # (G, K) training rows per class
+            present = n_k > 0
+            d = (Wb @ by_class).reshape(-1, K, p) / np.where(present, n_k, 1.0)[:, :, None]  # (G, K, p)
+            C = (self.rr[g0:g1] - np.einsum("gk,gki,gkj->gij", n_k, d, d)) / nb[:, None, None]
+            S = C * Db[:, :, None] * Db[:, None, :]
+            # Ledoit-Wolf intensity, as in `_ledoit_wolf`; its beta_ needs each training
+            # row's ||z_i - M_{y_i}||^2 = sum_j w_j (r_ij - d_{y_i j})^2, w = D^2
+            w = Db * Db
+            q = (R * R) @ w.T  # (N, G)
+            cross = (R @ (w[:, None, :] * d).reshape(-1, p).T).reshape(N, -1, K)  # (N, G, K)
+            q -= 2.0 * np.take_along_axis(cross, y[:, None, None], axis=2)[:, :, 0]
+            q += np.einsum("gj,gkj->gk", w, d * d)[:, y].T
+            beta_ = np.sum(Wb.T * (q * q), axis=0) / nb
+            tr = np.trace(S, axis1=1, axis2=2)
+            mu = tr / p
+            delta_ = np.sum(S * S, axis=(1, 2))
+            beta = (beta_ - delta_) / (p * nb)
+            delta = (delta_ - 2.0 * mu * tr + p * mu**2) / p
+            beta = np.minimum(beta, delta)
+            shrink = np.where(delta > 0, beta / np.where(delta > 0, delta, 1.0), 0.0)
+            Sigma = (1.0 - shrink)[:, None, None] * S + (shrink * mu)[:, None, None] * eye + 1e-10 * eye
+            # the training class means, standardised
+            M = (self.xbar + d - self.mean[g0:g1, None, :]) * Db[:, None, :]  # (G, K, p)
+            coef = np.linalg.solve(Sigma, np.transpose(M, (0, 2, 1)))  # (G, p, K)
+            const = -0.5 * np.sum(M * np.transpose(coef, (0, 2, 1)), axis=2)  # (G, K)
+            for b, test in enumerate(self.tests[g0:g1]):
+                scores = ((X[test] - self.mean[g0 + b]) * Db[b]) @ coef[b] + const[b]
+                scores[:, ~present[b]] = -np.inf
+                scores -= scores.max(axis=1, keepdims=True)
+                e = np.exp(scores)
+                prob[test] = e / e.sum(axis=1, keepdims=True)
+        return prob
+
+
 def lopo_predict(X, y, participants, n_classes: int, *, max_block: int = 4_000_000) -> np.ndarray:
     """Held-out class posteriors (N, n_classes) from leave-one-participant-out LDA.
 
     X (N, p) features, y (N,) class codes 0..n_classes-1, participants (N,) ids.
     Row i's posterior comes from a model trained without any trial of its
-    participant.  The folds of `lopo_folds` are fitted together as arrays (a
-    training-weight matrix (folds, N) from those folds) because the permutation
-    null refits them hundreds of times; the numbers equal fitting each fold
-    separately with `_lda_posteriors` (tested).  max_block bounds the
-    (folds x N x p) temporaries (elements).
+    participant.  The folds of `lopo_folds` are fitted together as arrays
+    (`_LopoLDA`); the numbers equal fitting each fold separately with
+    `_lda_posteriors` (tested).  max_block bounds the temporaries of a block of
+    folds (folds x N x max(classes, p) elements).
     """
-    X = np.asarray(X, float)
-    y = np.asarray(y, int)
-    N, p = X.shape
-    folds = lopo_folds(participants)
-    prob = np.empty((N, n_classes))
-    onehot = np.eye(n_classes)[y]  # (N, K)
-    step = max(1, max_block // max(N * p, 1))
-    for start in range(0, len(folds), step):
-        block = folds[start:start + step]
-        G = len(block)
-        W = np.zeros((G, N))
-        for g, (train, _) in enumerate(block):
-            W[g, train] = 1.0
-        n = W.sum(axis=1)  # (G,)
-        mean = W @ X / n[:, None]  # (G, p)
-        var = W @ (X * X) / n[:, None] - mean**2
-        sd = np.sqrt(np.clip(var, 0.0, None))
-        sd[sd <= 1e-12 * (1.0 + np.abs(mean))] = 1.0  # constant feature: no information, stay finite
-        n_k = W @ onehot  # (G, K)
-        present = n_k > 0
-        sums = (W @ (onehot[:, :, None] * X[:, None, :]).reshape(N, -1)).reshape(G, n_classes, p)
-        M = (sums / np.where(present, n_k, 1.0)[:, :, None] - mean[:, None, :]) / sd[:, None, :]  # (G, K, p)
-        Z = (X[None, :, :] - mean[:, None, :]) / sd[:, None, :]  # (G, N, p)
-        Zc = Z - M[:, y, :]
-        S = np.matmul(np.transpose(Zc * W[:, :, None], (0, 2, 1)), Zc) / n[:, None, None]
-        # Ledoit-Wolf intensity per fold, as in `_ledoit_wolf`.
-        tr = np.trace(S, axis1=1, axis2=2)
-        mu = tr / p
-        beta_ = np.sum(W * np.sum(Zc * Zc, axis=2) ** 2, axis=1) / n
-        delta_ = np.sum(S * S, axis=(1, 2))
-        beta = (beta_ - delta_) / (p * n)
-        delta = (delta_ - 2.0 * mu * tr + p * mu**2) / p
-        beta = np.minimum(beta, delta)
-        shrink = np.where(delta > 0, beta / np.where(delta > 0, delta, 1.0), 0.0)
-        eye = np.eye(p)
-        Sigma = (1.0 - shrink)[:, None, None] * S + (shrink * mu)[:, None, None] * eye + 1e-10 * eye
-        coef = np.linalg.solve(Sigma, np.transpose(M, (0, 2, 1)))  # (G, p, K)
-        const = -0.5 * np.sum(M * np.transpose(coef, (0, 2, 1)), axis=2)
-        for g, (_, test) in enumerate(block):
-            scores = Z[g, test] @ coef[g] + const[g]
-            scores[:, ~present[g]] = -np.inf
-            scores -= scores.max(axis=1, keepdims=True)
-            e = np.exp(scores)
-            prob[test] = e / e.sum(axis=1, keepdims=True)
-    return prob
+    return _LopoLDA(X, participants, max_block).posteriors(y, n_classes)
 
 
 def balanced_accuracy(y_true, y_pred) -> float:
@@ -295,7 +349,8 @@ def discriminate(
             raise ValueError("a participant has trials in more than one class")
         K = len(used)
         chance = 1.0 / len(np.unique(y))
-        prob = lopo_predict(X, y, parts, K)
+        lda = _LopoLDA(X, parts)
+        prob = lda.posteriors(y, K)
         ba_t, ba_p, t_ok, p_ok, part_y = _both_levels(prob, y, p_inv, n_part)
         rng = np.random.default_rng([int(seed), zlib.crc32(name.encode())])
         ci_t, ci_p = _bootstrap_ci(t_ok, p_ok, part_y, p_inv, n_boot, rng) if n_boot > 0 else \
@@ -304,7 +359,7 @@ def discriminate(
         null_p = np.empty(n_permutations)
         for b in range(n_permutations):
             y_perm = rng.permutation(part_y)[p_inv]
-            prob_b = lopo_predict(X, y_perm, parts, K)
+            prob_b = lda.posteriors(y_perm, K)
             null_t[b], null_p[b], *_ = _both_levels(prob_b, y_perm, p_inv, n_part)
         for level, ba, ci, null in (("trial", ba_t, ci_t, null_t), ("participant", ba_p, ci_p, null_p)):
             p_perm = (1.0 + np.sum(null >= ba - 1e-12)) / (1.0 + n_permutations) if n_permutations else np.nan
