@@ -734,28 +734,28 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                     # each row's basis, Gram matrix and its factor made once for the block, and
                     # each series' lower bound on its linear fit's cost at the row
                     bound_blk = np.full((blk_end - blk_start, M), -np.inf)
-                    zz = np.empty(blk_end - blk_start)
-                    # every row is fitted where lin_keep >= M (the retrieval screen): no bounds
-                    for u in range(blk_end - blk_start if lin_keep < M else 0):
-                        zu = Z[visit[blk_start + u], :T]
-                        s = 0.0
-                        for i in range(T):
-                            s += zu[i] * zu[i]
-                        zz[u] = s
-                    for m in range(M if lin_keep < M else 0):
-                        _basis(rows[a0 + m], T, sigmas[p], N, w.phi, w.dphi)
-                        for a in range(N):
-                            for bc in range(a + 1):
-                                s = 0.0
-                                for i in range(T):
-                                    s += w.phi[a, i] * w.phi[bc, i]
-                                w.A[a, bc] = s
-                                w.A[bc, a] = s
-                            w.free[a] = True
-                        _chol_factor_free(w.A, w.free, N, w.L, w.wi)
+                    if lin_keep < M:  # else every row is fitted anyway (the retrieval screen): no bounds
+                        zz = np.empty(blk_end - blk_start)
                         for u in range(blk_end - blk_start):
-                            bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, w.phi, w.A,
-                                                            w.L, lo, hi, w)
+                            zu = Z[visit[blk_start + u], :T]
+                            s = 0.0
+                            for i in range(T):
+                                s += zu[i] * zu[i]
+                            zz[u] = s
+                        for m in range(M):
+                            _basis(rows[a0 + m], T, sigmas[p], N, w.phi, w.dphi)
+                            for a in range(N):
+                                for bc in range(a + 1):
+                                    s = 0.0
+                                    for i in range(T):
+                                        s += w.phi[a, i] * w.phi[bc, i]
+                                    w.A[a, bc] = s
+                                    w.A[bc, a] = s
+                                w.free[a] = True
+                            _chol_factor_free(w.A, w.free, N, w.L, w.wi)
+                            for u in range(blk_end - blk_start):
+                                bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, w.phi,
+                                                                w.A, w.L, lo, hi, w)
                 # the linear fit (`evaluate`, as when every row was fitted) only at rows that can
                 # be among the n_lin lowest, +inf at the others, in the order of their lower
                 # bounds: once n_lin costs are known, a row whose bound exceeds the n_lin-th
@@ -785,7 +785,6 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                                 break
                         theta = top.max()
                 order = np.argsort(lin)
-                n_lin = min(lin_keep, M)
                 taus = np.empty((n_lin, N))
                 costs = np.empty(n_lin)
                 for q in range(n_lin):

@@ -134,8 +134,8 @@ class _LopoLDA:
     S_g = D_g C_g D_g, D_g = diag(1 / sd_g), with C_g the raw one:
     C_g = (sum over training rows of r r' - sum_k n_gk d_gk d_gk') / n_g, r = x - the
     features' mean over all rows, d_gk = the fold's class-k training mean less it. So
-    no temporary holds a copy of the data per fold (they are folds x classes x p and
-    folds x p x p, not folds x trials x p). Every sum that involves the labels is
+    no temporary holds a copy of the data per fold: the largest are folds x trials x
+    classes (the Ledoit-Wolf intensity's per-row terms), not folds x trials x p. Every sum that involves the labels is
     weighted by the training indicator, so a held-out participant's labels reach no
     number of its fold, not even by rounding (tested).
     """
