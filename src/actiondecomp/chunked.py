@@ -1,230 +1,101 @@
-"""One cohort's decomposition run over chunks of trials, pass by pass, with its states in files.
+"""One cohort's decomposition over chunks of trials, pass by pass, with a `CohortState` between passes.
 
-`decompose_many` fits all trials of one call as one cohort: pass 1 fits every
-projection alone, then each cohort pass lets every projection try the pool of the
-cohort's current best means. For a cohort too large for one job (or one process),
-the same passes run per chunk of trials, and only the pool crosses chunks:
+`decompose_many` fits every projection of the trials it is given as one cohort. A
+cohort too large for one job is cut into chunks, and the passes run per chunk with
+only what the whole cohort shares crossing chunks (`run_pass`):
 
-    state = first_pass(chunk, k, N, ...)                 # pass 1 of one chunk
-    save_state("pass1/rows0-100.npz", state)
-    pool = pool_of([load_state(p) for p in every_chunk], k, fit)   # the whole cohort's
-    save_pool("pool1.npz", pool)
-    state = cohort_pass(chunk, load_state(...), load_pool(...), k, N, ...)   # one pass of a chunk
+- the cohort estimator: pass 0 estimates the prior of the whole cohort (a state with
+  the prior and no fits); pass 1 fits every chunk toward it;
+- least squares: pass 1 fits every chunk's projections alone; pass p > 1 is one
+  cohort pass of a chunk from its state after pass p - 1 and the pool of every
+  chunk's state after that pass (`CohortState.pool`), 1 + `FitOptions.n_cohort_passes`
+  passes in all.
 
-`n_cohort_passes(fit)` passes follow pass 1; the decompositions the last pass returns
-are the chunk's (`decomposition_table`). Every trial's result equals, bit for bit,
-`decompose_many` on the whole cohort in one call, for any split into chunks
-(`decompose_in_chunks` runs the loop in memory and is tested against it). A state
-file is `actiondecomp.gaussians.fits_to_arrays` of the chunk's k fits per trial
-(np.savez, exact); a pool file holds the pool's ``tau`` (M, N) and ``group`` (M,).
-
-The workflow's rules ``decompose_pass``, ``decomposition_pool`` and
-``decompose_chunk`` are one call each of `first_pass` / `cohort_pass`, `pool_of`
-and the last `cohort_pass` with `decomposition_table`. The last pass also writes
-the chunk's fits whole (`save_fits` / `load_fits`: weights, fitted curves,
-residuals, ambiguity, exact), which the model comparison reads as its fixed-width
-fits of the same N instead of fitting them again: they are the same fits
-(`actiondecomp.models.fit_models` groups the series as `decompose_many` does).
+Every trial's result equals, bit for bit, `decompose_many` on the whole cohort in
+one call, for any split into chunks (`decompose_in_chunks` runs the loop in memory
+and is tested against it). The workflow runs each pass of each chunk as a job
+(workflow/scripts/decompose_pass.py) and keeps the states as files
+(`CohortState.save`); the last pass's state is the chunk's fits whole, which the
+quality-control page and the model comparison read.
 """
 
 from __future__ import annotations
 
-import os
-
-import numpy as np
-
 from .decompose import Decomposition, decompose_many, decomposition_pool, decomposition_prior
-from .gaussians import CohortPool, CohortPrior, FitOptions, STFit, fits_from_arrays, fits_to_arrays
+from .gaussians import FitOptions
 from .gaussians.options import int_argument
+from .gaussians.state import CohortState
 
-__all__ = ["first_pass", "cohort_pass", "chunk_pass", "pool_of", "save_state", "load_state", "save_pool", "load_pool",
-           "save_fits", "load_fits", "n_cohort_passes", "decompose_in_chunks", "save_prior", "load_prior",
-           "decompose_with_prior"]
-
-
-def n_cohort_passes(fit: FitOptions | dict | None = None) -> int:
-    """Cohort passes after pass 1 for these fit options (cohort_rounds; none for strategy "single")."""
-    return FitOptions.from_dict(fit).n_cohort_passes
+__all__ = ["run_pass", "decompose_in_chunks"]
 
 
-def first_pass(Ys, n_components: int = 3, n_gaussians: int = 6, c_bounds=(-1.0, 1.0), *, preprocessing=None,
-               fit: FitOptions | dict | None = None) -> list[Decomposition]:
-    """Pass 1 of one chunk: every trial's projections fitted alone (no cohort pass).
+def run_pass(Ys, before=(), chunk: int | None = None, n_components: int = 3, n_gaussians: int = 6,
+             c_bounds=(-1.0, 1.0), *, p: int | None = None, preprocessing=None, fit: FitOptions | dict | None = None,
+             estimator: str = "cohort") -> tuple[list[Decomposition], CohortState]:
+    """Pass p of one chunk of a cohort: (the chunk's decompositions, its state after the pass).
 
-    Ys: list of (T_i, J) trials in degrees; the other arguments as in `decompose_many`.
-    With `n_cohort_passes(fit)` = 0 these are the chunk's final decompositions.
+    Ys: the chunk's (T_i, J) trials in degrees; before: the states of pass p - 1, in
+    cohort order (`CohortState`): every chunk's (least squares, p > 1; the chunk's own
+    is ``before[chunk]``), or the prior's (the cohort estimator, p = 1); none for a
+    first pass. p: the pass (above and the module docstring); None: the chunk is the
+    whole cohort and every pass runs here. The other arguments as in `decompose_many`
+    (fit: the least-squares search's options, estimator "cohort" or "lsq"). Pass 0 of
+    the cohort estimator returns no decompositions, and the prior of ``Ys`` (all the
+    cohort's trials) as a state without fits.
     """
+    kw = dict(preprocessing=preprocessing)
+    before = list(before)
+    if estimator == "cohort":
+        if p not in (None, 0, 1):
+            raise ValueError(f"the cohort estimator runs passes 0 (its prior) and 1, not {p}")
+        if p == 1 and len(before) != 1:
+            raise ValueError("pass 1 of the cohort estimator needs the state of its prior (pass 0)")
+        prior = before[0].prior if p == 1 else decomposition_prior(Ys, n_components, n_gaussians, c_bounds, **kw)
+        if p == 0:
+            return [], CohortState.from_fits([], prior=prior)
+        decs = decompose_many(Ys, n_components, n_gaussians, c_bounds, prior=prior, **kw)
+        return decs, CohortState.from_fits(decs, prior=prior)
     fit = FitOptions.from_dict(fit)
-    return decompose_many(Ys, n_components, n_gaussians, c_bounds, preprocessing=preprocessing,
-                          fit=fit.replace(cohort_rounds=0), estimator="lsq")
-
-
-def cohort_pass(Ys, state, pool: CohortPool, n_components: int = 3, n_gaussians: int = 6, c_bounds=(-1.0, 1.0),
-                *, preprocessing=None, fit: FitOptions | dict | None = None) -> list[Decomposition]:
-    """One cohort pass of one chunk.
-
-    state: the chunk's fits after the previous pass (`load_state`, or the previous
-    pass's decompositions); pool: `pool_of` every chunk's state after that pass.
-    Returns the chunk's decompositions after this pass.
-    """
-    fit = FitOptions.from_dict(fit)
-    if fit.n_cohort_passes == 0:
-        raise ValueError(f"fit options with strategy {fit.strategy!r} and cohort_rounds {fit.cohort_rounds} "
-                         "run no cohort pass")
-    return decompose_many(Ys, n_components, n_gaussians, c_bounds, preprocessing=preprocessing, fit=fit,
-                          previous=state, pool=_check_pool(pool), estimator="lsq")
-
-
-def chunk_pass(Ys, state=None, pool: CohortPool | None = None, n_components: int = 3, n_gaussians: int = 6,
-               c_bounds=(-1.0, 1.0), *, preprocessing=None, fit: FitOptions | dict | None = None,
-               ) -> list[Decomposition]:
-    """The next pass of one chunk: pass 1 without a state (`first_pass`), else one cohort
-    pass from the state and the pool (`cohort_pass`). state, pool: objects, or the paths
-    of the files `save_state` / `save_pool` wrote."""
-    if state is None:
-        return first_pass(Ys, n_components, n_gaussians, c_bounds, preprocessing=preprocessing, fit=fit)
-    if pool is None:
-        raise ValueError("a cohort pass needs the pool of every chunk's state (pool_of) beside the chunk's state")
-    state = load_state(state) if isinstance(state, (str, os.PathLike)) else state
-    pool = load_pool(pool) if isinstance(pool, (str, os.PathLike)) else pool
-    return cohort_pass(Ys, state, pool, n_components, n_gaussians, c_bounds, preprocessing=preprocessing, fit=fit)
-
-
-def pool_of(states, n_components: int = 3, fit: FitOptions | dict | None = None) -> CohortPool:
-    """The cohort pool from every chunk's state, in cohort (bundle) order.
-
-    states: one item per chunk, each a list of the chunk's decompositions or of its
-    fits (k per trial, as `load_state` returns). fit: its pool_size and
-    pool_per_series are used.
-    """
-    fit = FitOptions.from_dict(fit)
-    n_components = int_argument("n_components", n_components, 1)
-    fits = []
-    for k, chunk in enumerate(states):
-        for item in chunk:
-            if isinstance(item, Decomposition):
-                fits.extend(item.fits)
-            elif isinstance(item, STFit):
-                fits.append(item)
-            else:
-                raise TypeError(f"states[{k}] must hold Decomposition or STFit items, got {type(item).__name__}")
-    return decomposition_pool(fits, n_components, fit.pool_size, fit.pool_per_series)
-
-
-def _fits(decs) -> list[STFit]:
-    """The k fits per trial of a list of Decomposition (trial-major), or the fits themselves."""
-    return [f for d in decs for f in d.fits] if decs and isinstance(decs[0], Decomposition) else list(decs)
-
-
-def save_state(path: str | os.PathLike, decs) -> None:
-    """Write a chunk's state (its decompositions' fits, k per trial, or the fits
-    themselves) to ``path`` (.npz, exact)."""
-    with open(path, "wb") as fh:
-        np.savez(fh, **fits_to_arrays(_fits(decs)))
-
-
-def load_state(path: str | os.PathLike) -> list[STFit]:
-    """A chunk's state written by `save_state`: its fits, k per trial (means, counters, minima)."""
-    with np.load(path) as state:
-        return fits_from_arrays(dict(state))
-
-
-def save_fits(path: str | os.PathLike, decs) -> None:
-    """Write a chunk's fits whole (its decompositions' k fits per trial, trial-major, or
-    the fits themselves) to ``path`` (.npz, exact): the state of `save_state` plus c
-    (P, N), fitted (P, T_max) NaN-padded with n_samples (P,), residual_norm, r2 and
-    ambiguity (P,)."""
-    fits = _fits(decs)
-    P = len(fits)
-    N = fits[0].tau.size if P else 0
-    n_samples = np.array([f.fitted.size for f in fits], np.int64)
-    fitted = np.full((P, int(n_samples.max()) if P else 0), np.nan)
-    for k, f in enumerate(fits):
-        fitted[k, :f.fitted.size] = f.fitted
-    arrays = {**fits_to_arrays(fits), "c": np.array([f.c for f in fits], float).reshape(P, N), "fitted": fitted,
-              "n_samples": n_samples, "residual_norm": np.array([f.residual_norm for f in fits], float),
-              "r2": np.array([f.r2 for f in fits], float), "ambiguity": np.array([f.ambiguity for f in fits], float)}
-    with open(path, "wb") as fh:
-        np.savez(fh, **arrays)
-
-
-def load_fits(path: str | os.PathLike) -> list[STFit]:
-    """The fits written by `save_fits`, equal to the ones saved field for field."""
-    with np.load(path) as arrays:
-        arrays = dict(arrays)
-    if "fitted" not in arrays:
-        raise ValueError(f"{path}: not a file of whole fits (save_fits); a pass state holds means only")
-    fits = fits_from_arrays(arrays)
-    for k, f in enumerate(fits):
-        f.c = np.array(arrays["c"][k], float)
-        f.fitted = np.array(arrays["fitted"][k, :int(arrays["n_samples"][k])], float)
-        f.residual_norm, f.r2 = float(arrays["residual_norm"][k]), float(arrays["r2"][k])
-        f.ambiguity = float(arrays["ambiguity"][k])
-    return fits
-
-
-def save_pool(path: str | os.PathLike, pool: CohortPool) -> None:
-    """Write a cohort pool (`pool_of`) to ``path`` (.npz: tau (M, N), group (M,))."""
-    pool = _check_pool(pool)
-    with open(path, "wb") as fh:
-        np.savez(fh, tau=pool.tau, group=pool.group)
-
-
-def load_pool(path: str | os.PathLike) -> CohortPool:
-    """A cohort pool written by `save_pool`."""
-    with np.load(path) as pool:
-        return CohortPool(pool["tau"], pool["group"])
-
-
-def _check_pool(pool) -> CohortPool:
-    if not isinstance(pool, CohortPool):
-        raise TypeError(f"pool must be a CohortPool (pool_of, load_pool), got {type(pool).__name__}")
-    return pool
+    if p is None:
+        decs = decompose_many(Ys, n_components, n_gaussians, c_bounds, fit=fit, estimator="lsq", **kw)
+    elif p == 1:
+        decs = decompose_many(Ys, n_components, n_gaussians, c_bounds, fit=fit.replace(cohort_rounds=0),
+                              estimator="lsq", **kw)
+    else:
+        if not 1 < p <= 1 + fit.n_cohort_passes:
+            raise ValueError(f"fit options with strategy {fit.strategy!r} and cohort_rounds {fit.cohort_rounds} "
+                             f"run passes 1..{1 + fit.n_cohort_passes}, not {p}")
+        if chunk is None or not 0 <= chunk < len(before):
+            raise ValueError(f"a cohort pass needs every chunk's state after pass {p - 1} and the chunk's index "
+                             f"among them, got chunk {chunk} of {len(before)} states")
+        pool = decomposition_pool(CohortState.concat(before), n_components, fit.pool_size, fit.pool_per_series)
+        decs = decompose_many(Ys, n_components, n_gaussians, c_bounds, fit=fit, estimator="lsq",
+                              previous=before[chunk], pool=pool, **kw)
+    return decs, CohortState.from_fits(decs)
 
 
 def decompose_in_chunks(Ys, batch_size: int, n_components: int = 3, n_gaussians: int = 6, c_bounds=(-1.0, 1.0),
                         *, preprocessing=None, fit: FitOptions | dict | None = None,
                         estimator: str | None = None) -> list[Decomposition]:
-    """`decompose_many(Ys, ...)` computed chunk by chunk (`batch_size` trials each), as the
-    workflow runs it: the same decompositions, bit for bit. estimator "cohort": the
-    whole cohort's prior (`decomposition_prior`), then every chunk toward it; "lsq": pass by
-    pass, with the pool of every chunk's state between passes. None: "lsq" when fit
-    options are given, else "cohort" (as `decompose_many`)."""
+    """`decompose_many(Ys, ...)` computed chunk by chunk (`batch_size` trials each) with
+    `run_pass`, as the workflow runs it: the same decompositions, bit for bit.
+    estimator None: "lsq" when fit options are given, else "cohort" (as `decompose_many`)."""
     Ys = list(Ys)
     batch_size = int_argument("batch_size", batch_size, 1)
     if estimator is None:
         estimator = "lsq" if fit else "cohort"
-    if estimator == "cohort":
-        if fit:
-            raise ValueError("fit options are the least-squares search's; pass estimator='lsq' with them")
-        prior = decomposition_prior(Ys, n_components, n_gaussians, c_bounds,
-                                    preprocessing=preprocessing) if Ys else None
-        return [d for a in range(0, len(Ys), batch_size)
-                for d in decompose_many(Ys[a:a + batch_size], n_components, n_gaussians, c_bounds,
-                                        preprocessing=preprocessing, prior=prior)]
-    fit = FitOptions.from_dict(fit)
+    if estimator == "cohort" and fit:
+        raise ValueError("fit options are the least-squares search's; pass estimator='lsq' with them")
+    if not Ys:
+        return []
     chunks = [Ys[a:a + batch_size] for a in range(0, len(Ys), batch_size)]
-    kw = dict(preprocessing=preprocessing, fit=fit)
-    states = [first_pass(c, n_components, n_gaussians, c_bounds, **kw) for c in chunks]
-    for _ in range(fit.n_cohort_passes):
-        pool = pool_of(states, n_components, fit)
-        states = [cohort_pass(c, s, pool, n_components, n_gaussians, c_bounds, **kw) for c, s in zip(chunks, states)]
-    return [d for s in states for d in s]
-
-
-def save_prior(path: str | os.PathLike, prior: CohortPrior) -> None:
-    """Write a cohort prior (`decomposition_prior`) to ``path`` (.npz, exact)."""
-    prior.save(path)
-
-
-def load_prior(path: str | os.PathLike) -> CohortPrior:
-    """A cohort prior written by `save_prior`."""
-    return CohortPrior.load(path)
-
-
-def decompose_with_prior(Ys, prior, n_components: int = 3, n_gaussians: int = 6, c_bounds=(-1.0, 1.0), *,
-                         preprocessing=None) -> list[Decomposition]:
-    """One chunk fitted by the cohort estimator toward the whole cohort's prior (a
-    `CohortPrior` or the path `save_prior` wrote)."""
-    prior = load_prior(prior) if isinstance(prior, (str, os.PathLike)) else prior
-    return decompose_many(Ys, n_components, n_gaussians, c_bounds, preprocessing=preprocessing, prior=prior)
+    kw = dict(preprocessing=preprocessing, fit=fit, estimator=estimator)
+    args = (n_components, n_gaussians, c_bounds)
+    if estimator == "cohort":
+        before = [run_pass(Ys, (), None, *args, p=0, **kw)[1]]
+        return [d for c in chunks for d in run_pass(c, before, None, *args, p=1, **kw)[0]]
+    passes = [run_pass(c, (), i, *args, p=1, **kw) for i, c in enumerate(chunks)]
+    for p in range(2, 2 + FitOptions.from_dict(fit).n_cohort_passes):
+        states = [s for _, s in passes]
+        passes = [run_pass(c, states, i, *args, p=p, **kw) for i, c in enumerate(chunks)]
+    return [d for decs, _ in passes for d in decs]

@@ -25,7 +25,8 @@ same result.
 
 Public names: `decompose`, `decompose_many`, `Decomposition`, `decomposition_table`,
 `decomposition_pool`, `decomposition_prior`. `actiondecomp.chunked` runs the same
-cohort over chunks (with the states or the prior in files), as the workflow does.
+cohort over chunks, pass by pass, with the fits between passes in one record
+(`actiondecomp.gaussians.state.CohortState`), as the workflow does.
 """
 
 from __future__ import annotations
@@ -108,8 +109,8 @@ def decompose_many(
     whose `groups` are set here (the component index). For a cohort pass over a chunk
     of a larger cohort (`actiondecomp.chunked` does this): `previous=` the chunk's
     decompositions from `decompose_many(..., cohort_rounds=0)` (or their fits, flat, k
-    per trial), `pool=` `decomposition_pool` of the whole cohort's previous
-    decompositions (or fits).
+    per trial, or their `CohortState`), `pool=` `decomposition_pool` of the whole
+    cohort's previous decompositions (or fits, or state).
 
     estimator: "cohort" (the default, the study's) fits the cohort's projections toward a
     template and prior estimated from them, per component (`actiondecomp.gaussians.cohort`;
@@ -222,7 +223,7 @@ def _check_magnitude(Y, k):
 
 
 def _flat_fits(previous, n_trials, k) -> list[STFit]:
-    """k fits per trial, in trial order, from decompositions or a flat list of STFit."""
+    """k fits per trial, in trial order, from decompositions or a flat list of STFit (or a CohortState)."""
     previous = list(previous)
     flat = [f for d in previous for f in d.fits] if previous and isinstance(previous[0], Decomposition) \
         else previous
@@ -235,8 +236,8 @@ def _flat_fits(previous, n_trials, k) -> list[STFit]:
 def decomposition_pool(previous, n_components: int = 3, pool_size: int | None = None,
                        pool_per_series: int | None = None):
     """The cohort pool (`actiondecomp.gaussians.CohortPool`, group = component index) of a
-    cohort's decompositions (or their fits, flat, k per trial, or the (n_trials k, N)
-    means), in cohort order: what `decompose_many` builds itself before a cohort pass.
+    cohort's decompositions (or their fits, flat, k per trial, or their `CohortState`,
+    or the (n_trials k, N) means), in cohort order: what `decompose_many` builds itself before a cohort pass.
     pool_size, pool_per_series: as the fit options of that name (None: their defaults)."""
     defaults = FitOptions()
     pool_size = defaults.pool_size if pool_size is None else pool_size

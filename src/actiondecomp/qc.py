@@ -46,7 +46,7 @@ import numpy as np
 import pandas as pd
 
 from .conventions import JOINTS
-from .gaussians import AMBIGUOUS, gaussian_basis
+from .gaussians import AMBIGUOUS, DISTINCT_C, gaussian_basis
 from .importer.segment import knee_flexion_curve
 from .jumps import trial_jump_types
 from .preprocessing import Preprocessing
@@ -422,31 +422,30 @@ def source_knees(meta: dict, trial_ids=None) -> dict:
     return out
 
 
-def alternative_fits(trials: pd.DataFrame, angles, table: pd.DataFrame, *,
-                     preprocessing: Preprocessing | None = None, c_bounds=(-1.0, 1.0),
-                     ambiguity_threshold: float = AMBIGUOUS, fit=None) -> dict:
+def alternative_fits(trials: pd.DataFrame, state, table: pd.DataFrame, *,
+                     ambiguity_threshold: float = AMBIGUOUS) -> dict:
     """{trial_id: (tau (N,), c (N,))} of the near-equal alternative of each ambiguous
-    ST-1 fit: z_1 refitted alone (`fit_gaussians` with the study's fit options `fit`,
-    multistart without cohort passes: the search that records minima), its recorded minima searched for the lowest one whose weights differ
-    from the table's c_1 by more than 0.3 (`near_equal_alternative`)."""
-    from .gaussians import FitOptions, fit_gaussians
+    ST-1 fit: the recorded minimum that set its ambiguity flag (the lowest-residual
+    minimum whose weights differ from the fit's by more than DISTINCT_C = 0.3,
+    `near_equal_alternative`), read from the decomposition's state.
 
-    options = FitOptions.from_dict(fit).replace(strategy="multistart", cohort_rounds=0)
-
+    state: the decomposition's `actiondecomp.gaussians.state.CohortState` (its chunks'
+    last states joined in row order), k fits per trial of ``trials`` in their order, the
+    ST-1 fit of each trial the first of its k (group 0); table: the decomposition table
+    (its ambiguity_1 column says which fits are ambiguous; none without it).
+    """
     if "ambiguity_1" not in table.columns:
         return {}
-    by_id = {str(t): i for i, t in enumerate(trials["trial_id"].astype(str))}
+    first = np.flatnonzero(np.asarray(state.group) == 0)
+    if len(first) != len(trials):
+        raise ValueError(f"the decomposition's state holds the ST-1 fits of {len(first)} trials, "
+                         f"not of the {len(trials)} trials of the bundle")
+    row = {str(t): int(i) for t, i in zip(trials["trial_id"].astype(str), first)}
     out = {}
-    amb = table[table["ambiguity_1"].to_numpy(float) < ambiguity_threshold]
-    for _, r in amb.iterrows():
-        tid = str(r["trial_id"])
-        Y = np.asarray(angles[by_id[tid]], float)
-        c1 = _params(r, "c", 1)
-        z1 = spatial_basis(Y, 1, preprocessing).scores[:, 0]
-        alone = fit_gaussians(z1, len(c1), tuple(c_bounds) if c_bounds is not None else None, options=options)
-        alt = near_equal_alternative(alone.minima_tau, alone.minima_c, alone.minima_residual, c1)
-        if alt is None and np.abs(alone.c - c1).max() > 0.3:
-            alt = (alone.tau, alone.c)
+    for tid in table.loc[table["ambiguity_1"].to_numpy(float) < ambiguity_threshold, "trial_id"].astype(str):
+        k = row[tid]
+        alt = near_equal_alternative(state.minima_tau[k], state.minima_c[k], state.minima_residual[k], state.c[k],
+                                     DISTINCT_C)
         if alt is not None:
             out[tid] = alt
     return out

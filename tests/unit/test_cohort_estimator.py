@@ -8,6 +8,7 @@ import pytest
 
 import actiondecomp as ad
 from actiondecomp import chunked
+from actiondecomp.gaussians.state import CohortState
 from actiondecomp.gaussians import cohort as C
 from actiondecomp.gaussians.basis import gaussian_basis
 
@@ -86,8 +87,14 @@ def test_results_do_not_depend_on_chunking_or_order(cohort):
 
 def test_prior_saves_and_loads_exactly(cohort, tmp_path):
     prior = cohort[3]
-    chunked.save_prior(tmp_path / "p.npz", prior)
-    back = chunked.load_prior(tmp_path / "p.npz")
+    # on its own, and as the cohort state of pass 0 (the prior, no fits)
+    prior.save(tmp_path / "p.npz")
+    CohortState.from_fits([], prior=prior).save(tmp_path / "state.npz")
+    for back in (C.CohortPrior.load(tmp_path / "p.npz"), CohortState.load(tmp_path / "state.npz").prior):
+        for name in ("groups", "template", "mean", "cov", "noise", "n_series"):
+            assert np.array_equal(getattr(back, name), getattr(prior, name))
+        assert (back.strength, back.source) == (prior.strength, prior.source)
+    back = C.CohortPrior.load(tmp_path / "p.npz")
     for name in ("groups", "template", "mean", "cov", "noise", "n_series"):
         assert np.array_equal(getattr(back, name), getattr(prior, name))
     assert (back.strength, back.source) == (prior.strength, prior.source)
@@ -156,9 +163,14 @@ def test_chunked_cohort_equals_one_call(trials):
     parts = chunked.decompose_in_chunks(trials, 7)
     assert all(np.array_equal(a.c, b.c) and np.array_equal(a.tau, b.tau) and np.array_equal(a.r2, b.r2)
                for a, b in zip(whole, parts))
-    prior = ad.decomposition_prior(trials)
-    again = chunked.decompose_with_prior(trials[7:14], prior)
+    # the workflow's passes: the prior of every trial (pass 0), then a chunk toward it
+    _, state = chunked.run_pass(trials, p=0)
+    assert len(state) == 0 and np.array_equal(state.prior.cov, ad.decomposition_prior(trials).cov)
+    again, chunk_state = chunked.run_pass(trials[7:14], [state], p=1)
     assert all(np.array_equal(a.c, b.c) for a, b in zip(whole[7:14], again))
+    assert chunk_state.prior is state.prior and np.array_equal(chunk_state.c[::3], [d.c[0] for d in again])
+    with pytest.raises(ValueError, match="passes 0"):
+        chunked.run_pass(trials[7:14], [state], p=2)
 
 
 def test_one_trial_uses_the_shipped_prior(trials):

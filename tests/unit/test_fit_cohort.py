@@ -11,8 +11,8 @@ import pytest
 
 import actiondecomp as ad
 from actiondecomp.decompose import decomposition_pool
-from actiondecomp.gaussians import (AMBIGUOUS, ambiguity_ratio, cohort_pool, fits_from_arrays, fits_to_arrays,
-                                    polish_starts)
+from actiondecomp.gaussians import AMBIGUOUS, ambiguity_ratio, cohort_pool, polish_starts
+from actiondecomp.gaussians.state import CohortState
 from actiondecomp.simulate import simulate_cohort
 
 
@@ -115,8 +115,8 @@ def test_passes_over_chunks_with_an_outside_pool_equal_the_librarys_own(jump_ser
     fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], cohort_rounds=0)]
     for _ in range(2):  # the default cohort_rounds
         # the state of each chunk goes through plain arrays, as the workflow's files do
-        fits = fits_from_arrays(fits_to_arrays(fits))
-        pool = cohort_pool(fits)
+        fits = CohortState.from_arrays(CohortState.from_fits(fits).to_arrays())
+        pool = fits.pool()
         fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool)]
     for a, b in zip(own, fits):
         assert np.array_equal(a.tau, b.tau) and np.array_equal(a.c, b.c)
@@ -165,9 +165,9 @@ def test_decompose_many_over_chunks_equals_one_call():
 
 @pytest.mark.parametrize("batch_size", [2, 3, 7])
 def test_chunked_decomposition_through_state_files_equals_one_call(tmp_path, batch_size):
-    """actiondecomp.chunked, as the workflow runs it: pass 1 per chunk, the pool of every
-    chunk's state file, one cohort pass per chunk from the files; any chunking gives
-    decompose_many's result on the whole cohort, bit for bit."""
+    """actiondecomp.chunked, as the workflow runs it: pass 1 per chunk, then each cohort
+    pass of a chunk from every chunk's state file; any chunking gives decompose_many's
+    result on the whole cohort, bit for bit, and the last states hold its fits whole."""
     from actiondecomp import chunked
 
     Ys = simulate_cohort(seed=5).angles[:7]
@@ -175,25 +175,48 @@ def test_chunked_decomposition_through_state_files_equals_one_call(tmp_path, bat
     own = ad.decompose_many(Ys, fit=fit)
     chunks = [Ys[a:a + batch_size] for a in range(0, len(Ys), batch_size)]
     paths = []
-    for c, chunk in enumerate(chunks):
-        paths.append(tmp_path / f"pass1_{c}.npz")
-        chunked.save_state(paths[c], chunked.first_pass(chunk, fit=fit))
-    assert chunked.n_cohort_passes(fit) == 2
-    for p in range(2):
-        chunked.save_pool(tmp_path / f"pool{p}.npz", chunked.pool_of([chunked.load_state(x) for x in paths], 3, fit))
-        pool = chunked.load_pool(tmp_path / f"pool{p}.npz")
-        decs = [chunked.cohort_pass(chunk, chunked.load_state(paths[c]), pool, fit=fit)
-                for c, chunk in enumerate(chunks)]
-        for c in range(len(chunks)):
-            chunked.save_state(paths[c], decs[c])
-    flat = [d for chunk in decs for d in chunk]
+    assert fit.n_cohort_passes == 2
+    for p in (1, 2, 3):
+        before = [CohortState.load(x) for x in paths]
+        paths = [tmp_path / f"pass{p}_{c}.npz" for c in range(len(chunks))]
+        for c, chunk in enumerate(chunks):
+            decs, state = chunked.run_pass(chunk, before, c, p=p, fit=fit, estimator="lsq")
+            state.save(paths[c])
+    state = CohortState.concat(CohortState.load(x) for x in paths)
     in_memory = chunked.decompose_in_chunks(Ys, batch_size, fit=fit)
-    for a, d, m in zip(own, flat, in_memory):
-        for x in (d, m):
-            assert np.array_equal(a.c, x.c) and np.array_equal(a.tau, x.tau)
-            assert np.array_equal(a.ambiguity, x.ambiguity) and np.array_equal(a.reconstruction, x.reconstruction)
-    with pytest.raises(ValueError, match="run no cohort pass"):
-        chunked.cohort_pass(chunks[0], decs[0], pool, fit={"strategy": "single"})
+    assert np.array_equal(state.group, np.tile(np.arange(3), len(Ys)))
+    fits = state.fits()
+    for a, f, m in zip(own, [fits[3 * t:3 * t + 3] for t in range(len(Ys))], in_memory):
+        assert np.array_equal(a.c, m.c) and np.array_equal(a.tau, m.tau)
+        assert np.array_equal(a.ambiguity, m.ambiguity) and np.array_equal(a.reconstruction, m.reconstruction)
+        for x, y in zip(a.fits, f):
+            for name in ("tau", "c", "fitted", "minima_residual", "minima_c", "minima_tau"):
+                assert np.array_equal(getattr(x, name), getattr(y, name)), name
+            assert (x.residual_norm, x.n_iter, x.status, x.ambiguity, x.n_passes) == (
+                y.residual_norm, y.n_iter, y.status, y.ambiguity, y.n_passes)
+    with pytest.raises(ValueError, match="run passes 1..1"):
+        chunked.run_pass(chunks[0], [state], 0, p=2, fit={"strategy": "single"}, estimator="lsq")
+    with pytest.raises(ValueError, match="chunk's index"):
+        chunked.run_pass(chunks[0], [state], None, p=2, fit=fit, estimator="lsq")
+
+
+def test_cohort_state_saves_every_field_exactly(jump_series, tmp_path):
+    fits = ad.fit_gaussians(jump_series[:6], cohort_rounds=1, groups=np.arange(6) % 2)
+    state = CohortState.from_fits(fits, groups=np.arange(6) % 2)
+    state.save(tmp_path / "s.npz")
+    back = CohortState.load(tmp_path / "s.npz")
+    assert back.prior is None and np.array_equal(back.group, np.arange(6) % 2)
+    for a, b in zip(fits, back):
+        for name, field in a.__dataclass_fields__.items():
+            x, y = getattr(a, name), getattr(b, name)
+            assert type(x) is type(y), name
+            assert np.array_equal(x, y, equal_nan=True) if isinstance(x, np.ndarray) else x == y, name
+    # two chunks' states joined are the whole state, fitted padded to the longest series
+    joined = CohortState.concat([CohortState.from_fits(fits[:2]), CohortState.from_fits(fits[2:])])
+    assert all(np.array_equal(a.fitted, b.fitted) for a, b in zip(fits, joined))
+    np.savez(tmp_path / "bad.npz", tau=np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="bad.npz: not a cohort state"):
+        CohortState.load(tmp_path / "bad.npz")
 
 
 def test_fit_options_are_one_frozen_record_checked_once():
@@ -396,8 +419,8 @@ def test_with_a_screen_results_do_not_depend_on_threads_order_or_chunks(jump_ser
     chunks = [slice(0, 7), slice(7, len(zs))]
     fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], **{**screen_fit, "cohort_rounds": 0})]
     for _ in range(2):
-        fits = fits_from_arrays(fits_to_arrays(fits))
-        pool = cohort_pool(fits)
+        fits = CohortState.from_arrays(CohortState.from_fits(fits).to_arrays())
+        pool = fits.pool(screen_fit)
         fits = [f for s in chunks for f in ad.fit_gaussians(zs[s], previous=fits[s], pool=pool, **screen_fit)]
     for a, b, c, d in zip(own, one, fits, rev):
         for x in (b, c, d):

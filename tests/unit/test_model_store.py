@@ -78,6 +78,7 @@ def test_store_round_trip_is_exact_for_trials_of_different_lengths(whole, tmp_pa
 def test_the_decompositions_chunk_fits_are_the_comparisons_fixed_width_fits(jumps, tmp_path, monkeypatch):
     from actiondecomp import chunked
     from actiondecomp.bundle import Bundle
+    from actiondecomp.gaussians.state import CohortState
 
     # the workflow's decomposition: chunks of 2 trials, cohort passes, one fits file per chunk
     Ys, k, n = jumps, 2, 3
@@ -85,7 +86,7 @@ def test_the_decompositions_chunk_fits_are_the_comparisons_fixed_width_fits(jump
     paths = []
     for a in range(0, len(Ys), 2):
         paths.append(tmp_path / f"rows{a}.npz")
-        chunked.save_fits(paths[-1], decs[a:a + 2])
+        CohortState.from_fits(decs[a:a + 2]).save(paths[-1])
     trials = __import__("pandas").DataFrame({"trial_id": [f"t{i}" for i in range(len(Ys))]})
     shared = M.shared_fixed_fits(paths, Bundle(trials, list(Ys), None, {}), k, n)
     assert list(shared) == [n] and len(shared[n]) == k * len(Ys)
@@ -100,17 +101,7 @@ def test_the_decompositions_chunk_fits_are_the_comparisons_fixed_width_fits(jump
     fewer = Bundle(trials.iloc[1:], list(Ys[1:]), None, {})
     assert M.shared_fixed_fits(paths, fewer, k, n) == {}
     assert M.shared_fixed_fits(paths, Bundle(trials, list(Ys), None, {}), k, n + 1) == {}
-    with pytest.raises(ValueError, match="not a file of whole fits"):
-        chunked.load_fits(_state_file(tmp_path, decs))
 
 
 def _no_fit(*args, **kwargs):
     raise AssertionError("fit_gaussians called")
-
-
-def _state_file(tmp_path, decs):
-    from actiondecomp import chunked
-
-    path = tmp_path / "state.npz"
-    chunked.save_state(path, decs)
-    return path

@@ -143,69 +143,45 @@ def decomposition_chunks(wildcards):
     )
 
 
-# Cohort passes (actiondecomp.chunked): pass 1 per chunk, then per round one pool
-# from every chunk's state and one pass per chunk; the last pass (decompose_chunk)
-# writes the chunk's table.
-def _after_pass(wildcards, p):
-    """The chunk's state and the cohort's pool after pass p (none for p = 0)."""
-    if p < 1:
-        return {}
-    where = dict(dataset=wildcards.dataset, k=wildcards.k, n=wildcards.n)
-    chunk = f"rows{wildcards.start}-{wildcards.stop}"
-    return {
-        "previous": f"{PASSES}/pass{p}/{chunk}.npz".format(**where),
-        "pool": f"{PASSES}/pool{p}.npz".format(**where),
-    }
-
-
-def previous_pass(wildcards):
-    return _after_pass(wildcards, int(wildcards.p) - 1)
-
-
-# A cohort of one chunk (the default study: 343 trials, batch_size 343) runs all its
-# passes in its decompose_chunk job: the same fits as pass by pass
-# (chunked.decompose_in_chunks), without four more jobs and the waits between them.
+# The decomposition's passes (actiondecomp.chunked.run_pass), each a job per chunk
+# writing the chunk's state: the cohort estimator's pass 0 (its prior, of every trial)
+# and pass 1; least squares' pass 1 and its cohort passes. The last pass writes
+# chunks/ (the chunk's table and state); the only chunk of a cohort runs every pass
+# in that one job.
+FIRST_PASS = 0 if STUDY.estimator == "cohort" else 1
+LAST_PASS = 1 + STUDY.cohort_passes
 WHOLE_COHORT = len(CHUNKS) == 1
 
 
-# The cohort estimator: one prior from the whole cohort (decomposition_prior), then
-# every chunk fitted toward it in its decompose_chunk job.
-PRIOR = f"{PASSES}/prior.npz"
+def chunk_index(wildcards):
+    """The chunk's position in the cohort (None for pass 0: every trial)."""
+    chunk = f"rows{wildcards.start}-{wildcards.stop}"
+    return CHUNKS.index(chunk) if chunk in CHUNKS else None
 
 
-def last_pass(wildcards):
-    if WHOLE_COHORT:
-        return {}
-    if STUDY.estimator == "cohort":
-        where = dict(dataset=wildcards.dataset, k=wildcards.k, n=wildcards.n)
-        return {"prior": PRIOR.format(**where)}
-    return _after_pass(wildcards, STUDY.cohort_passes)
+def pass_chunks(p):
+    return [f"rows0-{STUDY.n_trials}"] if p == 0 else CHUNKS
 
 
-def pass_states(wildcards):
-    """Every chunk's state after pass p, in bundle order."""
+def pass_states(wildcards, p=None):
+    """The states pass p of a chunk reads (default the job's pass, decompose_chunk's the
+    last): pass p - 1's, of every chunk (least squares' pool) or of the prior."""
+    p = int(getattr(wildcards, "p", LAST_PASS) if p is None else p)
+    if WHOLE_COHORT or p == FIRST_PASS:
+        return []
     return expand(
-        f"{PASSES}/pass{{p}}/{{chunk}}.npz",
+        f"{PASSES}/pass{p - 1}/{{chunk}}.npz",
         dataset=wildcards.dataset,
         k=wildcards.k,
         n=wildcards.n,
-        p=wildcards.p,
-        chunk=CHUNKS,
+        chunk=pass_chunks(p - 1),
     )
 
 
 def cohort_pass_files(dataset):
-    """The decomposition's pass states and pools (none for a cohort of one chunk)."""
-    if WHOLE_COHORT:
-        return []
-    where = dict(dataset=dataset, k=K, n=N)
-    if STUDY.estimator == "cohort":
-        return [PRIOR.format(**where)]
-    passes = range(1, STUDY.cohort_passes + 1)
-    return [
-        *(f"{PASSES}/pass{p}/{c}.npz".format(**where) for p in passes for c in CHUNKS),
-        *(f"{PASSES}/pool{p}.npz".format(**where) for p in passes),
-    ]
+    """Every state file of the passes before the last."""
+    where = SimpleNamespace(dataset=dataset, k=K, n=N)
+    return [f for p in range(FIRST_PASS + 1, LAST_PASS + 1) for f in pass_states(where, p)]
 
 
 def manifest_inputs(wildcards):
@@ -288,21 +264,25 @@ def compare_gaussian_jobs():
 
 
 def shared_fixed_fits(wildcards):
-    """The decomposition's chunk fits when this compare_gaussians job fits the study's
-    own model (fixed widths, the study's k and N): compare_fit.py reads them instead of
-    fitting those series again (and fits them itself if the comparison's cohort is
-    not the decomposition's)."""
+    """The decomposition's chunk states when this compare_gaussians job fits the study's
+    own model (fixed widths, the study's k and N): compare_fit.py reads their fits
+    instead of fitting those series again (and fits them itself if the comparison's
+    cohort is not the decomposition's)."""
     if STUDY.estimator != "lsq":
         # the comparison's models are least-squares fits: the cohort fits are not theirs
         return []
     job = compare_gaussian_jobs()[int(wildcards.job)]
-    return chunk_fits(wildcards.dataset) if SHARED_N in job["gaussian_fixed"] else []
+    return chunk_states(wildcards) if SHARED_N in job["gaussian_fixed"] else []
 
 
-def chunk_fits(dataset):
-    """The study decomposition's chunk fits files (decompose_chunk's ``fits``)."""
+def chunk_states(wildcards):
+    """The study decomposition's chunk states after its last pass (decompose_chunk's ``state``)."""
     return expand(
-        f"{DECOMPOSITION}/chunks/{{chunk}}.npz", dataset=dataset, k=K, n=N, chunk=CHUNKS
+        f"{DECOMPOSITION}/chunks/{{chunk}}.npz",
+        dataset=wildcards.dataset,
+        k=K,
+        n=N,
+        chunk=CHUNKS,
     )
 
 
@@ -317,14 +297,14 @@ def compare_fit_files(wildcards):
 
 def provenance_results(wildcards):
     """Every result file of the run: the default target's files and the files
-    they are made from (bundle, decomposition, its chunks' tables and fits and its
-    passes, sweep tables,
+    they are made from (bundle, decomposition, its chunks' tables and states and its
+    passes' states, sweep tables,
     the model comparison's fit files: compare_fit_files of compare.smk)."""
     d = wildcards.dataset
     files = [
         BUNDLE.format(dataset=d),
         *decomposition_chunks(SimpleNamespace(dataset=d, k=K, n=N)),
-        *chunk_fits(d),
+        *chunk_states(wildcards),
         *cohort_pass_files(d),
         chosen_decomposition(wildcards),
         *sweep_tables(wildcards),

@@ -1,23 +1,34 @@
 # Decomposition (k, N in the path) in chunks of decomposition.batch_size trials,
-# one library call per rule (actiondecomp.chunked). The cohort estimator (the
-# default): one prior from the whole cohort (decomposition_prior), then each chunk
-# fitted toward it. Least squares (decomposition.estimator: lsq): pass 1 fits each chunk's
-# trials alone; each cohort round builds one pool from every chunk's state and
-# refits every chunk from it; the last pass writes the chunk's table, and the
-# tables are merged. The pool is the whole cohort's, so params.csv does not
-# depend on batch_size.
+# pass by pass (actiondecomp.chunked.run_pass), one state per chunk and pass: the
+# cohort estimator (the default) estimates its prior from the whole cohort (pass 0),
+# then fits each chunk toward it; least squares (decomposition.estimator: lsq) fits
+# each chunk's trials alone (pass 1), then each cohort pass refits every chunk from
+# the pool of every chunk's state. The last pass writes the chunk's table and state,
+# and the tables are merged. What crosses chunks is the whole cohort's, so params.csv
+# does not depend on batch_size.
+DECOMPOSE_PARAMS = dict(
+    n_components=lambda wc: int(wc.k),
+    n_gaussians=lambda wc: int(wc.n),
+    rows=chunk_rows,
+    chunk=chunk_index,
+    preprocessing=STUDY.preprocessing,
+    c_bounds=STUDY.c_bounds,
+    fit=STUDY.fit,
+    estimator=STUDY.estimator,
+)
 
 
 # priority 2: the decomposition is the head of the longest chain (tables, statistics,
 # figures, the QC page, the comparison of the study's N), so it runs before the sweep
 # and the comparison's other fits take the cores (priority 1: the comparison's fits,
-# the longest jobs)
+# the longest jobs); the cohort estimator is numpy on one core: a 2-thread job would
+# wait for both cores
 rule decompose_pass:
     input:
-        unpack(previous_pass),
         bundle=BUNDLE,
+        before=pass_states,
     output:
-        f"{PASSES}/pass{{p}}/rows{{start}}-{{stop}}.npz",
+        state=f"{PASSES}/pass{{p}}/rows{{start}}-{{stop}}.npz",
     log:
         f"{LOGS}/decompose/k{{k}}_N{{n}}_pass{{p}}_rows{{start}}-{{stop}}.log",
     benchmark:
@@ -25,66 +36,21 @@ rule decompose_pass:
     priority: 2
     conda:
         ENV
-    threads: 2
+    threads: 1 if STUDY.estimator == "cohort" else 2
     params:
-        rows=chunk_rows,
-        n_components=lambda wc: int(wc.k),
-        n_gaussians=lambda wc: int(wc.n),
-        preprocessing=STUDY.preprocessing,
-        c_bounds=STUDY.c_bounds,
-        fit=STUDY.fit,
+        **DECOMPOSE_PARAMS,
+        p=lambda wc: int(wc.p),
     script:
         "../scripts/decompose_pass.py"
 
 
-rule decomposition_pool:
-    input:
-        states=pass_states,
-    output:
-        f"{PASSES}/pool{{p}}.npz",
-    log:
-        f"{LOGS}/decomposition_pool/k{{k}}_N{{n}}_pool{{p}}.log",
-    benchmark:
-        f"{BENCH}/decomposition_pool/k{{k}}_N{{n}}_pool{{p}}.tsv"
-    priority: 2
-    conda:
-        ENV
-    params:
-        n_components=lambda wc: int(wc.k),
-        fit=STUDY.fit,
-    script:
-        "../scripts/decomposition_pool.py"
-
-
-rule decomposition_prior:
-    input:
-        bundle=BUNDLE,
-    output:
-        PRIOR,
-    log:
-        f"{LOGS}/decomposition_prior/k{{k}}_N{{n}}.log",
-    benchmark:
-        f"{BENCH}/decomposition_prior/k{{k}}_N{{n}}.tsv"
-    priority: 2
-    conda:
-        ENV
-    params:
-        n_components=lambda wc: int(wc.k),
-        n_gaussians=lambda wc: int(wc.n),
-        preprocessing=STUDY.preprocessing,
-        c_bounds=STUDY.c_bounds,
-    script:
-        "../scripts/decomposition_prior.py"
-
-
 rule decompose_chunk:
     input:
-        unpack(last_pass),
         bundle=BUNDLE,
+        before=pass_states,
     output:
         table=f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.csv",
-        # the chunk's fits whole: the model comparison's fixed-width fits of this N
-        fits=f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.npz",
+        state=f"{DECOMPOSITION}/chunks/rows{{start}}-{{stop}}.npz",
     log:
         f"{LOGS}/decompose/k{{k}}_N{{n}}_rows{{start}}-{{stop}}.log",
     benchmark:
@@ -92,19 +58,12 @@ rule decompose_chunk:
     priority: 2
     conda:
         ENV
-    # the cohort estimator is numpy on one core: a 2-thread job would wait for both cores
     threads: 1 if STUDY.estimator == "cohort" else 2
     params:
-        rows=chunk_rows,
-        n_components=lambda wc: int(wc.k),
-        n_gaussians=lambda wc: int(wc.n),
-        preprocessing=STUDY.preprocessing,
-        c_bounds=STUDY.c_bounds,
-        fit=STUDY.fit,
-        estimator=STUDY.estimator,
-        whole_cohort=WHOLE_COHORT,
+        **DECOMPOSE_PARAMS,
+        p=None if WHOLE_COHORT else LAST_PASS,
     script:
-        "../scripts/decompose_chunk.py"
+        "../scripts/decompose_pass.py"
 
 
 rule merge_decomposition:

@@ -7,6 +7,8 @@ rule qc_page:
     input:
         bundle=BUNDLE,
         table=chosen_decomposition,
+        # the fits' recorded minima: the alternative that set each ambiguity flag
+        states=chunk_states,
     output:
         html=report(
             f"{QC}/qc.html",
@@ -26,7 +28,6 @@ rule qc_page:
         populations=POPULATIONS,
         preprocessing=STUDY.preprocessing,
         c_bounds=STUDY.c_bounds,
-        fit=STUDY.fit,
         ambiguity_threshold=config["tests"]["ambiguity_threshold"],
         setting=SETTING,
     script:

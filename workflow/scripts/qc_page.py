@@ -1,6 +1,7 @@
 """The quality-control page: one panel per trial (cut, reconstruction, ST-1 fit), opening full size on a click."""
 
 from actiondecomp.bundle import read_bundle
+from actiondecomp.gaussians.state import CohortState
 from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
 from actiondecomp.populations import apply_populations
 from actiondecomp.preprocessing import Preprocessing
@@ -12,8 +13,8 @@ def main(smk):
     bundle = read_bundle(smk.input.bundle, truth=False)
     table = apply_populations(read_table(smk.input.table), pops["order"], pops["classes"], where=smk.input.table)
     prep = Preprocessing.from_dict(p.preprocessing)
-    alternatives = alternative_fits(bundle.trials, bundle.angles, table, preprocessing=prep, c_bounds=p.c_bounds,
-                                    ambiguity_threshold=p.ambiguity_threshold, fit=p.fit)
+    state = CohortState.concat(CohortState.load(path) for path in smk.input.states)
+    alternatives = alternative_fits(bundle.trials, state, table, ambiguity_threshold=p.ambiguity_threshold)
     # a cohort-estimator table (no ambiguity column): each trial's own least-squares fit beside it
     least_squares = {} if "ambiguity_1" in table.columns else least_squares_fits(
         bundle.trials, bundle.angles, table, preprocessing=prep, c_bounds=p.c_bounds)

@@ -8,12 +8,14 @@ Modules: `basis` (widths, basis, model callable, RIDGE, MAGNITUDE, series R^2),
 (`fit_gaussians`, `STFit`, the cohort passes' `cohort_pool`, `CohortPool`, the atlas
 screen's `atlas_screen_rows` (the shipped basin atlas, `_atlas`; the retrieval
 screen's table of training shapes and minima, `_retrieval`),
-`fits_to_arrays` / `fits_from_arrays`, `default_starts`, `perturbation_table`,
+`default_starts`, `perturbation_table`,
 `check_series`, `linearise`, and the bare local solver `polish_starts` /
 `linear_residuals`: all run the compiled kernels, `_kernels`),
 `reference` (the numpy reference engine, `fit_gaussians_numpy`, and its batched
 building blocks), `cohort` (the cohort estimator: `estimate_prior`, `fit_with_prior`,
-`fit_cohort`, `CohortPrior`, `shipped_prior`; numpy, no compiled kernel). The local
+`fit_cohort`, `CohortPrior`, `shipped_prior`; numpy, no compiled kernel), `state`
+(`CohortState`: a cohort's fits as arrays with the cohort estimator's prior, the
+record that passes between the steps of a cohort fit and is saved exactly). The local
 solver of the reference engine is the generic `actiondecomp.lm.projected_lm`.
 """
 
@@ -40,8 +42,6 @@ _LAZY = {
     "cohort_pool": "fit",
     "default_starts": "fit",
     "fit_gaussians": "fit",
-    "fits_from_arrays": "fit",
-    "fits_to_arrays": "fit",
     "linear_residuals": "fit",
     "linearise": "fit",
     "perturbation_table": "fit",
@@ -56,14 +56,15 @@ _LAZY = {
     "fit_cohort": "cohort",
     "fit_with_prior": "cohort",
     "shipped_prior": "cohort",
+    "CohortState": "state",
 }
 
 __all__ = [
     "AMBIGUOUS", "DISTINCT_C", "FIT_OPTION_NAMES", "MAGNITUDE", "MAX_GAUSSIANS", "RIDGE", "CohortPool", "FitOptions", "STFit", "SeriesBatch", "ambiguity_ratio", "atlas_screen_rows", "box_lsq",
-    "check_n_gaussians", "check_series", "cohort_pool", "default_starts", "fit_gaussians", "fit_gaussians_numpy", "fits_from_arrays",
-    "fits_to_arrays", "gaussian_basis", "gaussian_model", "gaussian_widths", "linear_residuals", "linearise", "min_samples",
+    "check_n_gaussians", "check_series", "cohort_pool", "default_starts", "fit_gaussians", "fit_gaussians_numpy",
+    "gaussian_basis", "gaussian_model", "gaussian_widths", "linear_residuals", "linearise", "min_samples",
     "perturbation_table", "polish_starts", "series_r2", "CohortPrior", "estimate_prior", "fit_cohort",
-    "fit_with_prior", "shipped_prior",
+    "fit_with_prior", "shipped_prior", "CohortState",
 ]
 
 __getattr__, __dir__ = lazy_names(__name__, _LAZY)

@@ -181,40 +181,6 @@ def check_groups(groups, P):
     return g.astype(np.int64)
 
 
-def fits_to_arrays(fits) -> dict:
-    """The state of P fits as plain arrays (np.savez-able, exact): tau, n_iter, status,
-    n_passes, minima_residual (P, B) (inf-padded), minima_c, minima_tau (P, B, N).
-    `fits_from_arrays` rebuilds what `fit_gaussians(previous=...)` needs."""
-    P = len(fits)
-    N = fits[0].tau.size if P else 0
-    mr = np.full((P, N_MINIMA), np.inf)
-    mc = np.zeros((P, N_MINIMA, N))
-    mt = np.zeros((P, N_MINIMA, N))
-    for k, f in enumerate(fits):
-        m = min(len(f.minima_residual), N_MINIMA)
-        mr[k, :m], mc[k, :m], mt[k, :m] = f.minima_residual[:m], f.minima_c[:m], f.minima_tau[:m]
-    return {"tau": np.array([f.tau for f in fits], float).reshape(P, N),
-            "n_iter": np.array([f.n_iter for f in fits], np.int64),
-            "status": np.array([f.status for f in fits], np.int64),
-            "n_passes": np.array([f.n_passes for f in fits], np.int64),
-            "minima_residual": mr, "minima_c": mc, "minima_tau": mt}
-
-
-def fits_from_arrays(arrays) -> list[STFit]:
-    """Fits (means, counters and minima; fitted and residuals left empty) from
-    `fits_to_arrays` output, to pass as `fit_gaussians(previous=...)`."""
-    out = []
-    for k in range(len(arrays["tau"])):
-        mr = np.asarray(arrays["minima_residual"][k])
-        m = int(np.sum(np.isfinite(mr)))
-        out.append(STFit(tau=np.array(arrays["tau"][k], float), c=np.zeros(0), fitted=np.zeros(0),
-                         residual_norm=np.nan, r2=np.nan, n_iter=int(arrays["n_iter"][k]),
-                         status=int(arrays["status"][k]), minima_residual=mr[:m].copy(),
-                         minima_c=np.array(arrays["minima_c"][k][:m]), minima_tau=np.array(arrays["minima_tau"][k][:m]),
-                         n_passes=int(arrays["n_passes"][k])))
-    return out
-
-
 def check_series(zs) -> tuple[list[np.ndarray], bool]:
     """(list of finite 1-D float series of >= 2 samples, single?) from one series
     (T,) or many (a list, or a 2-D array of rows). ValueError naming the series."""
@@ -422,9 +388,9 @@ def fit_gaussians(
         result never gets worse by being fitted in a cohort, and a cohort of one series
         gets exactly its pass-1 fit.
     pool, previous: run one cohort pass yourself (e.g. over chunks of a large cohort):
-        `previous` = the fits of these series from an earlier call (or
-        `fits_from_arrays`), `pool` = `cohort_pool` of the whole cohort's previous
-        fits. With `pool`, exactly one pass runs with it (cohort_rounds is not used);
+        `previous` = the fits of these series from an earlier call (or a
+        `actiondecomp.gaussians.state.CohortState`, which iterates as its fits), `pool` =
+        `cohort_pool` of the whole cohort's previous fits (`CohortState.pool`). With `pool`, exactly one pass runs with it (cohort_rounds is not used);
         with `previous`, pass 1 is not run again. So `fit_gaussians(zs)` equals
             f = fit_gaussians(zs, cohort_rounds=0)
             for _ in range(cohort_rounds):
@@ -466,7 +432,7 @@ def fit_gaussians(
         previous = list(previous)
         bad = [type(f).__name__ for f in previous if not isinstance(f, STFit)]
         if bad:
-            raise TypeError(f"previous must be STFit results (an earlier call's, or fits_from_arrays), got {bad[0]}")
+            raise TypeError(f"previous must be STFit results (an earlier call's, or a CohortState), got {bad[0]}")
         if len(previous) != P or any(np.shape(f.tau) != (N,) for f in previous):
             raise ValueError(f"previous must hold one fit with {N} means per series ({P}), got {len(previous)}")
     if not series:

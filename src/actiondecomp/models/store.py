@@ -3,10 +3,9 @@
 `save_model_fits(path, fits, fixed=...)` writes {(model, order): [ModelFit per
 trial]} (what `fit_models` returns, any subset of it) and optionally the
 fixed-width fits (`STFit`, per N) that a free-width fit starts from, as one .npz
-(exact: every float is stored as it was computed); `load_model_fits(path)` reads
-the first back and `load_fixed_fits(path)` the second, as
-`actiondecomp.gaussians.fits_from_arrays` rebuilds them (means, counters, recorded
-minima: what `fit_free_width_gaussians(starts=...)` uses).
+(exact: every float is stored as it was computed; the fixed-width fits as the arrays
+of their `actiondecomp.gaussians.state.CohortState`); `load_model_fits(path)` reads
+the first back and `load_fixed_fits(path)` the second.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ import os
 
 import numpy as np
 
-from ..gaussians import fits_from_arrays, fits_to_arrays
+from ..gaussians.state import CohortState
 from .base import ModelFit
 
 
@@ -43,7 +42,7 @@ def save_model_fits(path: str | os.PathLike, fits: dict, fixed: dict | None = No
     fixed = fixed or {}
     arrays["fixed_orders"] = np.array(sorted(fixed), np.int64)
     for n in sorted(fixed):
-        for name, a in fits_to_arrays(fixed[n]).items():
+        for name, a in CohortState.from_fits(fixed[n]).to_arrays().items():
             arrays[f"fixed{n}_{name}"] = a
     with open(path, "wb") as fh:
         np.savez(fh, **arrays)
@@ -76,14 +75,14 @@ def load_model_fits(path: str | os.PathLike) -> dict[tuple[str, int], list[Model
 def load_fixed_fits(path: str | os.PathLike) -> dict:
     """{N: [STFit]} of the fixed-width fits `save_model_fits` wrote beside the model fits."""
     with np.load(path) as a:
-        return {int(n): fits_from_arrays({name: a[f"fixed{n}_{name}"] for name in (
-            "tau", "n_iter", "status", "n_passes", "minima_residual", "minima_c", "minima_tau")})
-            for n in a["fixed_orders"]}
+        return {int(n): CohortState.from_arrays({name[len(f"fixed{n}_"):]: a[name] for name in a.files
+                                                 if name.startswith(f"fixed{n}_")}).fits()
+                for n in a["fixed_orders"]}
 
 
 def shared_fixed_fits(paths, bundle, n_components: int, n_gaussians: int) -> dict:
-    """{N: [STFit per series]} from the decomposition's chunk files (`actiondecomp.chunked.save_fits`,
-    in row order) when they are the comparison's fixed-width fits of N, else {}.
+    """{N: [STFit per series]} from the decomposition's chunk states (`CohortState` files of
+    the last pass, in row order) when they are the comparison's fixed-width fits of N, else {}.
 
     They are when the decomposition and the comparison fitted the same trials with the
     same options and k (the workflow passes the files only then): the decomposition runs
@@ -91,9 +90,7 @@ def shared_fixed_fits(paths, bundle, n_components: int, n_gaussians: int) -> dic
     (the comparison's cohort) unless the comparison left populations out; then they are
     not used, since a cohort pass pools over the trials it is given.
     """
-    from ..chunked import load_fits
-
-    fits = [f for path in paths for f in load_fits(path)]
+    fits = [f for path in paths for f in CohortState.load(path)]
     lengths = [len(Y) for Y in bundle.angles for _ in range(int(n_components))]
     if [f.fitted.size for f in fits] != lengths or any(f.tau.size != n_gaussians for f in fits):
         return {}
