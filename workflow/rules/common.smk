@@ -181,7 +181,9 @@ def pass_states(wildcards, p=None):
 def cohort_pass_files(dataset):
     """Every state file of the passes before the last."""
     where = SimpleNamespace(dataset=dataset, k=K, n=N)
-    return [f for p in range(FIRST_PASS + 1, LAST_PASS + 1) for f in pass_states(where, p)]
+    return [
+        f for p in range(FIRST_PASS + 1, LAST_PASS + 1) for f in pass_states(where, p)
+    ]
 
 
 def manifest_inputs(wildcards):
