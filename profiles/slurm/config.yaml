@@ -39,7 +39,8 @@ set-resources:
     cpus_per_task: 2
     mem_mb: 2000
     runtime: 60
-  # the earlier cohort passes of the same chunks (decompose_chunk is the last one)
+  # the earlier passes of the same chunks (decompose_chunk is the last one; pass 0,
+  # the cohort estimator's prior, reads every trial)
   decompose_pass:
     cpus_per_task: 2
     mem_mb: 2000

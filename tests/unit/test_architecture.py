@@ -12,7 +12,10 @@
     and has no module of its own);
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
-    should import it instead.
+    should import it instead;
+(g) every pass of the decomposition (workflow/rules/decompose.smk, all but the merge of
+    its tables) runs one workflow script, which makes one library call for it
+    (`actiondecomp.chunked.run_pass`): what a pass does is the library's.
 """
 
 from __future__ import annotations
@@ -359,3 +362,35 @@ def test_every_constant_has_one_home():
     twice = constants_defined_twice({n: src for n, (src, _) in _library_sources().items()})
     assert not twice, "constants defined in several modules: " + "; ".join(
         f"{k} in {', '.join(v)}" for k, v in sorted(twice.items()))
+
+
+def rule_scripts(text: str) -> dict[str, str]:
+    """{rule name: its script:} of a rule file's text."""
+    heads = list(re.finditer(r"^rule[ \t]+(\w+)[ \t]*:", text, flags=re.M))
+    out = {}
+    for i, m in enumerate(heads):
+        body = text[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        script = re.search(r"^[ \t]+script:\s*\n?[ \t]*[\"']([^\"']+)[\"']", body, flags=re.M)
+        out[m.group(1)] = script.group(1) if script else ""
+    return out
+
+
+def calls_of(source: str, name: str) -> int:
+    """How many calls of a function named ``name`` (bare or as an attribute) ``source`` makes."""
+    return sum(isinstance(n, ast.Call) and (getattr(n.func, "id", None) == name or getattr(n.func, "attr", None) == name)
+               for n in ast.walk(ast.parse(source)))
+
+
+def test_the_pass_checks_can_fail():
+    text = ("rule a:\n    input:\n        x=1,\n    script:\n        \"../scripts/a.py\"\n\n\n"
+            "rule b:\n    script: \"../scripts/b.py\"\n")
+    assert rule_scripts(text) == {"a": "../scripts/a.py", "b": "../scripts/b.py"}
+    assert calls_of("from m import run_pass\nrun_pass(1)\nm.run_pass(2)\n", "run_pass") == 2
+
+
+def test_every_decomposition_pass_is_one_script_and_one_library_call():
+    scripts = rule_scripts((REPO / "workflow" / "rules" / "decompose.smk").read_text())
+    passes = {rule: script for rule, script in scripts.items() if rule != "merge_decomposition"}
+    assert passes and set(passes.values()) == {"../scripts/decompose_pass.py"}, passes
+    script = (REPO / "workflow" / "scripts" / "decompose_pass.py").read_text()
+    assert calls_of(script, "run_pass") == 1

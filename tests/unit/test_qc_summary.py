@@ -13,7 +13,8 @@ import pytest
 import actiondecomp as ad
 from actiondecomp.bundle import write_bundle
 from actiondecomp.pipeline.summary import run_summary, summary_markdown
-from actiondecomp.qc import near_equal_alternative, qc_order, qc_page, trial_fit
+from actiondecomp.gaussians.state import CohortState
+from actiondecomp.qc import alternative_fits, near_equal_alternative, qc_order, qc_page, trial_fit
 
 
 @pytest.fixture(scope="module")
@@ -99,6 +100,31 @@ def test_near_equal_alternative_picks_the_lowest_distinct_minimum():
     order = qc_order(pd.DataFrame({"trial_id": list("abcd"), "population": ["y", "x", "y", "x"],
                                    "r2_trial": [0.9, 0.8, 0.7, 0.95]}), ["x"])
     assert list(order["trial_id"]) == ["b", "d", "c", "a"]
+
+
+def test_the_alternative_drawn_is_the_minimum_that_set_the_ambiguity_flag(cohort):
+    """alternative_fits reads the decomposition's state: for every ST-1 fit with a
+    distinct recorded minimum, the one whose residual over the fit's is its ambiguity."""
+    bundle, _, _ = cohort
+    decs = ad.decompose_many(bundle.angles, 3, 6, n_random_starts=8, n_perturb=0, swap_rounds=0, cohort_rounds=0)
+    table = ad.decomposition_table(bundle.trials, decs)
+    state = CohortState.from_fits(decs)
+    # every fit with a distinct minimum counts as ambiguous here
+    alternatives = alternative_fits(bundle.trials, state, table, ambiguity_threshold=np.inf)
+    finite = [str(t) for t, d in zip(bundle.trials["trial_id"], decs) if np.isfinite(d.ambiguity[0])]
+    assert finite and sorted(alternatives) == sorted(finite)
+    for tid, d in zip(bundle.trials["trial_id"].astype(str), decs):
+        if tid not in alternatives:
+            continue
+        f = d.fits[0]
+        tau, c = alternatives[tid]
+        i = [k for k in range(len(f.minima_tau)) if np.array_equal(f.minima_tau[k], tau)]
+        assert len(i) == 1 and np.array_equal(f.minima_c[i[0]], c) and np.abs(c - f.c).max() > 0.3
+        assert f.minima_residual[i[0]] / f.residual_norm == pytest.approx(f.ambiguity, rel=1e-9)
+    # a table without the flag (the cohort estimator's) has none; a state of other trials is refused
+    assert alternative_fits(bundle.trials, state, table.drop(columns=["ambiguity_1"])) == {}
+    with pytest.raises(ValueError, match="ST-1 fits of 9 trials"):
+        alternative_fits(bundle.trials, state[3:], table)
 
 
 def test_the_run_summary_gathers_the_results_folder(cohort, tmp_path):

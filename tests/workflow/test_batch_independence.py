@@ -1,7 +1,7 @@
 """The decomposition table does not depend on how the trials are cut into jobs.
 
-The cohort estimator's prior is estimated from the whole cohort once (rule
-decomposition_prior) and every chunk of decomposition.batch_size trials is fitted toward
+The cohort estimator's prior is estimated from the whole cohort once (pass 0 of rule
+decompose_pass) and every chunk of decomposition.batch_size trials is fitted toward
 it, so the miniature workflow gives the same params.csv, byte for byte, in 3 chunks
 (batch_size 12) as in one (batch_size 400), and the same as one decompose_many call over
 the whole bundle.
@@ -31,8 +31,8 @@ def test_params_csv_is_byte_identical_for_any_batch_size(snakemake, tmp_path, mi
         passes = workdir / "results/mini/decomposition/k3_N6/passes"
         n_chunks = -(-30 // batch)
         if n_chunks > 1:
-            # one prior of the whole cohort, no least-squares pass states
-            assert sorted(p.name for p in passes.rglob("*.npz")) == ["prior.npz"]
+            # one prior of the whole cohort (pass 0, every trial), no least-squares pass states
+            assert sorted(str(p.relative_to(passes)) for p in passes.rglob("*.npz")) == ["pass0/rows0-30.npz"]
         else:
             # one chunk: its one job estimated the prior and fitted, nothing went through files
             assert not passes.exists() or not any(passes.rglob("*.npz"))

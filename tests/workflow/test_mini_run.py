@@ -26,7 +26,7 @@ from actiondecomp.stats.kde import DENSITY_COLUMNS
 
 FIGURE_STEMS = ("fig4_r2_by_joint", "fig5_r2_vs_n", "fig6_spatial_basis")
 FIG7_TABLES = ("fig7_st1_gaussians", "fig7_st1_densities", "fig7_st1_bandwidths")
-SCIENCE_RULES = {"simulate", "import_trials", "decompose_chunk", "merge_decomposition", "sweep"}
+SCIENCE_RULES = {"simulate", "import_trials", "decompose_pass", "decompose_chunk", "merge_decomposition", "sweep"}
 
 
 def dry_run_jobs(snakemake, workdir, *config_overrides) -> list[tuple[str, list[str]]]:
