@@ -21,7 +21,7 @@ quality-control page and the model comparison read.
 
 from __future__ import annotations
 
-from .decompose import Decomposition, decompose_many, decomposition_pool, decomposition_prior
+from .decompose import Decomposition, decompose_many, decomposition_prior
 from .gaussians import FitOptions
 from .gaussians.options import int_argument
 from .gaussians.state import CohortState
@@ -68,7 +68,7 @@ def run_pass(Ys, before=(), chunk: int | None = None, n_components: int = 3, n_g
         if chunk is None or not 0 <= chunk < len(before):
             raise ValueError(f"a cohort pass needs every chunk's state after pass {p - 1} and the chunk's index "
                              f"among them, got chunk {chunk} of {len(before)} states")
-        pool = decomposition_pool(CohortState.concat(before), n_components, fit.pool_size, fit.pool_per_series)
+        pool = CohortState.concat(before).pool(fit)
         decs = decompose_many(Ys, n_components, n_gaussians, c_bounds, fit=fit, estimator="lsq",
                               previous=before[chunk], pool=pool, **kw)
     return decs, CohortState.from_fits(decs)
