@@ -15,7 +15,7 @@ sign_convention: "sum_positive" (default) or "max_abs_positive"
 `Preprocessing` holds the four, validated once; `preprocess` applies the first two
 (scaling and signs need the SVD: `actiondecomp.spatial.spatial_basis`).
 `time_normalise` resamples a trial or a series on normalised time (the SPM curves,
-`actiondecomp.stats.spm`; the retrieval screen's shapes, `actiondecomp.gaussians._retrieval`).
+`actiondecomp.stats.spm`).
 """
 
 from __future__ import annotations

@@ -11,8 +11,7 @@ import pytest
 
 import actiondecomp as ad
 from actiondecomp.decompose import decomposition_pool
-from actiondecomp.gaussians import (AMBIGUOUS, ambiguity_ratio, cohort_pool, fits_from_arrays, fits_to_arrays,
-                                    polish_starts)
+from actiondecomp.gaussians import (AMBIGUOUS, ambiguity_ratio, cohort_pool, fits_from_arrays, fits_to_arrays)
 from actiondecomp.simulate import simulate_cohort
 
 
@@ -33,8 +32,8 @@ def recovered_where_unambiguous(zs, truth, fits):
     with weights > 0.3 away has a residual within 1% of it; recovered = c within 0.05."""
     qualifying = recovered = 0
     for z, (tau, c), f in zip(zs, truth, fits):
-        own = polish_starts(z, tau[None])
-        r_own, c_own = own["residual_norm"][0], own["c"][0]
+        own = ad.fit_gaussians(z, tau.size, strategy="single", starts=tau[None])  # LM from tau alone
+        r_own, c_own = own.residual_norm, own.c
         if f.residual_norm < r_own * (1 - 1e-6):
             continue  # the model's generating basin is not the lowest minimum of this series
         far = np.abs(f.minima_c - c_own).max(axis=1) > 0.3
@@ -344,9 +343,6 @@ def test_decomposition_table_refuses_unnamed_joints_and_names_them_on_request():
 
 # ------------------------------------------------------------------ the atlas screen
 ATLAS_FIT = {"n_random_starts": 10, "n_perturb": 0, "atlas": "jumps", "atlas_screen": 16, "atlas_polish": 3}
-RETRIEVAL_FIT = {**ATLAS_FIT, "retrieval": "jumps", "retrieval_k": 4, "retrieval_polish": 2}
-# the properties of the search that hold with the atlas screen, and with the retrieval screen after it
-SCREENS = pytest.mark.parametrize("screen_fit", [ATLAS_FIT, RETRIEVAL_FIT], ids=["atlas", "retrieval"])
 
 
 def test_the_shipped_atlas_holds_means_in_the_box_from_seeds_the_bank_and_the_study_never_use():
@@ -357,33 +353,28 @@ def test_the_shipped_atlas_holds_means_in_the_box_from_seeds_the_bank_and_the_st
     assert rows.min() >= 0 and rows.max() <= 1
     with np.load(Path(ad.gaussians.__file__).with_name("atlas_jumps.npz")) as d:
         assert not set(d["seeds"].tolist()) & {7, 20240611}  # benchmarks/results/bank.npz and the study
-    # an N the atlas does not hold: only the random rows, drawn from the seed
+    # an N the atlas does not hold: no rows
     assert ad.gaussians.atlas_screen_rows(3, "jumps").shape == (0, 3)
-    r = ad.gaussians.atlas_screen_rows(3, "jumps", n_random=5, seed=2)
-    assert r.shape == (5, 3) and np.array_equal(r, ad.gaussians.atlas_screen_rows(3, "jumps", 5, 2))
-    assert not np.array_equal(r, ad.gaussians.atlas_screen_rows(3, "jumps", 5, 3))
+    assert ad.gaussians.atlas_screen_rows(6, "jumps", n_rows=5).shape == (5, 6)
     with pytest.raises(ValueError, match="^atlas must be one of"):
         ad.FitOptions(atlas="walks")
 
 
-@pytest.mark.parametrize("screen_fit, off", [(ATLAS_FIT, {"atlas": "none"}), (RETRIEVAL_FIT, {"retrieval": "none"})],
-                         ids=["atlas", "retrieval"])
-def test_a_screen_only_lowers_a_series_pass_1_residual(jump_series, screen_fit, off):
+def test_the_atlas_screen_only_lowers_a_series_pass_1_residual(jump_series):
     zs = jump_series[:12]
-    plain = ad.fit_gaussians(zs, **{**screen_fit, **off, "cohort_rounds": 0})
-    screened = ad.fit_gaussians(zs, **{**screen_fit, "cohort_rounds": 0})
+    plain = ad.fit_gaussians(zs, **{**ATLAS_FIT, "atlas": "none", "cohort_rounds": 0})
+    screened = ad.fit_gaussians(zs, **{**ATLAS_FIT, "cohort_rounds": 0})
     lower = 0
     for fp, fa in zip(plain, screened):
         assert fa.residual_norm <= fp.residual_norm * (1 + 1e-12)
         assert fa.n_passes == 1 and fa.n_iter > fp.n_iter
         lower += fa.residual_norm < fp.residual_norm * (1 - 1e-6)
-    # the atlas finds lower minima than 12 random starts on realistic series, and the
-    # neighbours' minima lower ones than the atlas's
+    # the atlas finds lower minima than 12 random starts on realistic series
     assert lower >= 1
 
 
-@SCREENS
-def test_with_a_screen_results_do_not_depend_on_threads_order_or_chunks(jump_series, screen_fit):
+def test_with_the_atlas_screen_results_do_not_depend_on_threads_order_or_chunks(jump_series):
+    screen_fit = ATLAS_FIT
     zs = jump_series
     own = ad.fit_gaussians(zs, **screen_fit)
     threads = numba.get_num_threads()
@@ -406,18 +397,17 @@ def test_with_a_screen_results_do_not_depend_on_threads_order_or_chunks(jump_ser
             assert np.array_equal(a.minima_residual, x.minima_residual)
 
 
-@SCREENS
-def test_with_a_screen_a_series_is_never_worse_in_a_cohort_than_alone(jump_series, screen_fit):
+def test_with_the_atlas_screen_a_series_is_never_worse_in_a_cohort_than_alone(jump_series):
+    screen_fit = ATLAS_FIT
     cohort = ad.fit_gaussians(jump_series, **screen_fit)
     for z, fc in zip(jump_series, cohort):
         fa = ad.fit_gaussians(z, **screen_fit)
         assert fc.residual_norm <= fa.residual_norm * (1 + 1e-12)
 
 
-@SCREENS
-def test_with_a_screen_series_of_the_model_itself_recover_their_generating_weights(screen_fit):
-    """Model series are not jumps: the atlas's rows (and the retrieved training minima)
-    are starts like any other there; a cohort of one action (4 configurations x 8
+def test_with_the_atlas_screen_series_of_the_model_itself_recover_their_generating_weights():
+    screen_fit = ATLAS_FIT
+    """Model series are not jumps: the atlas's rows are starts like any other there; a cohort of one action (4 configurations x 8
     trials, as for the default search) still recovers the generating optimum wherever
     it is the unambiguous lowest."""
     rng = np.random.default_rng(11)
@@ -433,70 +423,3 @@ def test_with_a_screen_series_of_the_model_itself_recover_their_generating_weigh
     qualifying, recovered = recovered_where_unambiguous(zs, truth, fits)
     assert qualifying >= 24
     assert recovered == qualifying
-
-
-def test_the_atlas_screen_runs_on_random_rows_for_an_n_the_atlas_does_not_hold():
-    rng = np.random.default_rng(3)
-    tau, c = np.array([0.2, 0.5, 0.8]), np.array([0.6, -0.4, 0.7])
-    z = model_series(tau, c, 80, rng)
-    base = {"n_random_starts": 0, "n_polish": 1, "swap_rounds": 0, "n_perturb": 0}
-    f0 = ad.fit_gaussians(z, 3, **base)
-    f1 = ad.fit_gaussians(z, 3, **base, atlas="jumps", atlas_random=200)
-    assert f1.residual_norm <= f0.residual_norm * (1 + 1e-12) and f1.n_iter > f0.n_iter
-    assert np.abs(f1.c - c).max() < 0.05
-
-
-# ------------------------------------------------------------------ the retrieval screen
-
-
-def test_the_shipped_retrieval_table_holds_means_in_the_box_from_seeds_the_bank_and_the_study_never_use():
-    from pathlib import Path
-
-    from actiondecomp.gaussians._retrieval import SHAPE_POINTS, retrieval_table
-
-    shapes, rows, offsets = retrieval_table("jumps", 6)
-    assert shapes.shape == (len(offsets) - 1, SHAPE_POINTS) and len(shapes) >= 1000
-    assert rows.shape == (offsets[-1], 6) and rows.min() >= 0 and rows.max() <= 1
-    assert np.all(np.diff(offsets) >= 1)  # every training series gives at least its best means
-    assert np.allclose(np.linalg.norm(shapes, axis=1), 1.0, atol=1e-2)  # unit shapes (stored as float16)
-    with np.load(Path(ad.gaussians.__file__).with_name("retrieval_jumps.npz")) as d:
-        assert not set(d["seeds"].tolist()) & {7, 20240611}  # benchmarks/results/bank.npz and the study
-    assert retrieval_table("jumps", 3)[0].shape == (0, SHAPE_POINTS)
-    with pytest.raises(ValueError, match="^retrieval must be one of"):
-        ad.FitOptions(retrieval="walks")
-    with pytest.raises(ValueError, match="^retrieval_k must be an integer >= 1"):
-        ad.FitOptions(retrieval_k=0)
-
-
-def test_a_series_retrieves_the_rows_of_the_training_series_most_like_it(jump_series):
-    from actiondecomp.gaussians._retrieval import retrieval_table, retrieved_rows
-
-    shapes, table, offsets = retrieval_table("jumps", 6)
-    zs = jump_series[:5]
-    rows, start = retrieved_rows(zs, "jumps", 6, 1)
-    assert start[0] == 0 and start[-1] == len(rows) and len(start) == len(zs) + 1
-    grid = np.linspace(0, 1, 64)
-    for p, z in enumerate(zs):
-        # the most similar training series, found here by explicit cosines of the resampled series
-        d = np.interp(grid, np.linspace(0, 1, z.size), z)
-        cos = np.abs(np.einsum("mk,k->m", shapes, d)) / np.linalg.norm(d)
-        m = int(np.argmax(cos))
-        assert np.array_equal(rows[start[p]:start[p + 1]], table[offsets[m]:offsets[m + 1]])
-    # -z retrieves what z does (the sign of a projection does not matter to the means)
-    neg, nstart = retrieved_rows([-z for z in zs], "jumps", 6, 3)
-    both, bstart = retrieved_rows(zs, "jumps", 6, 3)
-    assert np.array_equal(neg, both) and np.array_equal(nstart, bstart)
-    # a series' rows depend on it alone, not on the others of the call
-    alone, astart = retrieved_rows(zs[3:4], "jumps", 6, 3)
-    assert np.array_equal(alone, both[bstart[3]:bstart[4]])
-    # an N the table does not hold: no rows
-    assert retrieved_rows(zs, "jumps", 4, 3)[0].shape == (0, 4)
-
-
-def test_retrieval_changes_nothing_for_an_n_the_table_does_not_hold():
-    rng = np.random.default_rng(3)
-    z = model_series(np.array([0.2, 0.5, 0.8]), np.array([0.6, -0.4, 0.7]), 80, rng)
-    base = {"n_random_starts": 4, "n_polish": 2, "swap_rounds": 1, "n_perturb": 0}
-    f0 = ad.fit_gaussians(z, 3, **base)
-    f1 = ad.fit_gaussians(z, 3, **base, retrieval="jumps")
-    assert np.array_equal(f0.tau, f1.tau) and np.array_equal(f0.c, f1.c) and f0.n_iter == f1.n_iter

@@ -23,34 +23,31 @@ def test_weight_bounds_are_writeable_contiguous_float_arrays(n, bounds):
         assert a.flags.writeable and a.flags.c_contiguous and a.dtype == np.float64 and a.shape == (n,)
 
 
-def test_linearise_on_a_read_only_series_reuses_the_compiled_kernel():
-    """pandas' to_numpy() gives read-only arrays; one would be another signature of the
-    compiled linear step (a compile of several seconds in each fresh process)."""
+def test_a_read_only_series_reuses_the_compiled_row_loop():
+    """pandas' to_numpy() gives read-only arrays; one reaching the kernels would be another
+    signature of the compiled row loop (a compile of many seconds in each fresh process)."""
+    import actiondecomp as ad
     from actiondecomp.gaussians import _kernels
-    from actiondecomp.gaussians.fit import linearise
 
     z = np.sin(np.linspace(0.0, 3.0, 40))
-    linearise(z, [0.3, 0.7])
-    before = set(_kernels.evaluate.signatures)
+    fit = ad.fit_gaussians(z, 2, n_random_starts=2)
+    before = set(_kernels._rows.signatures)
     z.flags.writeable = False
-    r = linearise(z, [0.3, 0.7])[1]
-    assert set(_kernels.evaluate.signatures) == before
-    assert np.allclose(r, linearise(z.copy(), [0.3, 0.7])[1])
+    again = ad.fit_gaussians(z, 2, n_random_starts=2)
+    assert set(_kernels._rows.signatures) == before
+    assert np.array_equal(fit.tau, again.tau) and np.array_equal(fit.c, again.c)
 
 
 def test_every_kind_of_fit_runs_the_one_compiled_row_loop():
-    """Pass 1, cohort passes, the atlas screen, fits from previous fits, the bare polish
-    and the linear fits all run `_rows`; a placeholder of another dtype or rank, or a
+    """Pass 1, cohort passes, the atlas screen and fits from previous fits (the linear
+    fits) all run `_rows` with one signature: a placeholder of another dtype or rank, or a
     Python float where an int goes, would compile (and cache) a second specialisation."""
     import actiondecomp as ad
     from actiondecomp.gaussians import _kernels
-    from actiondecomp.gaussians.fit import linear_residuals, polish_starts
 
     zs = [np.sin(np.linspace(0.0, 3.0, 40)), np.cos(np.linspace(0.0, 2.0, 30))]
     fits = ad.fit_gaussians(zs, 2, n_random_starts=2, n_perturb=1, perturb_rounds=1, cohort_rounds=1)
     ad.fit_gaussians(zs, 2, previous=fits, cohort_rounds=0)
     ad.fit_gaussians(zs[:1], 1, None, strategy="single", jacobian="kaufman")
-    ad.fit_gaussians(zs, 6, n_random_starts=3, swap_pairs="adjacent", groups=[0, 1], retrieval="jumps")
-    polish_starts(zs[0], [[0.3, 0.7]], max_iter=5)
-    linear_residuals(zs, [[0.3, 0.7], [0.2, 0.4]], owners=[0, 1])
+    ad.fit_gaussians(zs, 6, n_random_starts=3, swap_pairs="adjacent", groups=[0, 1], ftol=0, max_iter=3.0)
     assert len(_kernels._rows.signatures) == 1

@@ -27,7 +27,8 @@ def bound_and_cost(z, tau, lo, hi):
     work = _kernels.make_work.py_func(T, N)
     bound = _kernels._linear_bound.py_func(z, float(z @ z), T, N, phi, A, L, lo, hi, work)
     # the cost the screen computes (and ranks by), and scipy's of the exact bounded optimum
-    own = 0.5 * ad.gaussians.linear_residuals(z, tau[None], c_bounds=(lo, hi))[0] ** 2
+    w = _kernels.make_work(T, N)
+    own = _kernels.evaluate(z, T, N, sigma, tau, lo, hi, False, False, True, w.now, w)
     fit = lsq_linear(phi.T, z, bounds=(lo, hi), method="bvls", tol=1e-14)
     return bound, min(own, 0.5 * float(np.sum((z - phi.T @ fit.x) ** 2))), fit.x
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import actiondecomp as ad
-from actiondecomp.gaussians import gaussian_model, linearise
+from actiondecomp.gaussians import _kernels, gaussian_model, gaussian_widths
 from actiondecomp.gaussians.reference import SeriesBatch, batch_basis, gaussian_jacobian, linear_step
 from actiondecomp.varpro import linear_solve, vp_jacobian
 
@@ -72,9 +72,21 @@ def test_generic_linear_step_and_jacobians_at_tau0(gm):
         assert np.abs(J - ref).max() / np.abs(ref).max() < 1e-8
 
 
+def linearise(z, tau, kaufman):
+    """The compiled engine's variable-projection step at the means tau, unbounded weights:
+    c (N,), r (T,) = z - Phi(tau) c and J (T, N) = dr/dtau, exactly as the kernels' LM
+    sees them (`_kernels.evaluate`)."""
+    z, tau = np.array(z, dtype=float), np.array(tau, dtype=float)
+    N, T = tau.size, z.size
+    w = _kernels.make_work(T, N)
+    _kernels.evaluate(z, T, N, np.asarray(gaussian_widths(T, N), float), tau, np.full(N, -np.inf),
+                      np.full(N, np.inf), kaufman, True, True, w.now, w)
+    return w.now.c.copy(), w.now.r.copy(), w.now.J.T.copy()
+
+
 def test_compiled_kernel_linear_step_and_jacobians_at_tau0(gm):
-    for jacobian, ref in [("golub-pereyra", gm["Jg"]), ("kaufman", gm["Jk"])]:
-        c, r, J = linearise(gm["y"], gm["tau0"], None, jacobian)
+    for kaufman, ref in [(False, gm["Jg"]), (True, gm["Jk"])]:
+        c, r, J = linearise(gm["y"], gm["tau0"], kaufman)
         assert np.abs(c - gm["c0"]).max() < 1e-10
         assert np.abs(r - gm["r0"]).max() < 1e-10
         assert np.abs(J - ref).max() / np.abs(ref).max() < 1e-8

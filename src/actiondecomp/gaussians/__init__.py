@@ -6,11 +6,9 @@
 Modules: `basis` (widths, basis, model callable, RIDGE, MAGNITUDE, series R^2),
 `options` (`FitOptions`, the frozen, validated options of the fit), `fit`
 (`fit_gaussians`, `STFit`, the cohort passes' `cohort_pool`, `CohortPool`, the atlas
-screen's `atlas_screen_rows` (the shipped basin atlas, `_atlas`; the retrieval
-screen's table of training shapes and minima, `_retrieval`),
+screen's `atlas_screen_rows` (the shipped basin atlas, `_atlas`),
 `fits_to_arrays` / `fits_from_arrays`, `default_starts`, `perturbation_table`,
-`check_series`, `linearise`, and the bare local solver `polish_starts` /
-`linear_residuals`: all run the compiled kernels, `_kernels`),
+`check_series`: the fits run the compiled kernels, `_kernels`),
 `reference` (the numpy reference engine, `fit_gaussians_numpy`, and its batched
 building blocks), `cohort` (the cohort estimator: `estimate_prior`, `fit_with_prior`,
 `fit_cohort`, `CohortPrior`, `shipped_prior`; numpy, no compiled kernel). The local
@@ -42,10 +40,7 @@ _LAZY = {
     "fit_gaussians": "fit",
     "fits_from_arrays": "fit",
     "fits_to_arrays": "fit",
-    "linear_residuals": "fit",
-    "linearise": "fit",
     "perturbation_table": "fit",
-    "polish_starts": "fit",
     "FIT_OPTION_NAMES": "options",
     "FitOptions": "options",
     "SeriesBatch": "reference",
@@ -61,8 +56,8 @@ _LAZY = {
 __all__ = [
     "AMBIGUOUS", "DISTINCT_C", "FIT_OPTION_NAMES", "MAGNITUDE", "MAX_GAUSSIANS", "RIDGE", "CohortPool", "FitOptions", "STFit", "SeriesBatch", "ambiguity_ratio", "atlas_screen_rows", "box_lsq",
     "check_n_gaussians", "check_series", "cohort_pool", "default_starts", "fit_gaussians", "fit_gaussians_numpy", "fits_from_arrays",
-    "fits_to_arrays", "gaussian_basis", "gaussian_model", "gaussian_widths", "linear_residuals", "linearise", "min_samples",
-    "perturbation_table", "polish_starts", "series_r2", "CohortPrior", "estimate_prior", "fit_cohort",
+    "fits_to_arrays", "gaussian_basis", "gaussian_model", "gaussian_widths", "min_samples",
+    "perturbation_table", "series_r2", "CohortPrior", "estimate_prior", "fit_cohort",
     "fit_with_prior", "shipped_prior",
 ]
 

@@ -10,7 +10,7 @@ configurations are in normalised time, so one atlas serves every series length.
 "jumps" (atlas_jumps.npz, beside this module): z_1..z_3 of simulated vertical jumps
 (`actiondecomp.simulate.simulate_cohort` with seeds that neither the study nor the
 reference bank of benchmarks/ uses), N = 6 only. For another N the atlas is empty
-and the atlas screen runs on its random rows alone (`FitOptions.atlas_random`).
+and the atlas screen is skipped.
 """
 
 from __future__ import annotations

@@ -10,9 +10,9 @@ The local solver is projected Levenberg-Marquardt on the variable-projection
 functional r(tau) = z - Phi(tau) c(tau), c(tau) the bounded least-squares weights
 (BVLS on the N x N normal equations), with the exact Golub-Pereyra Jacobian on the
 free columns (or Kaufman's approximation), means boxed in [0, 1]. Series run in
-parallel: each Python entry point (`alone_batch`, `pool_batch`, `polish_owned`,
-`linear_owned`) splits its rows into chunks that Python threads run through the one
-compiled, GIL-free row loop `_rows`, as many threads as numba's thread count
+parallel: each Python entry point (`alone_batch`, `pool_batch`, `linear_batch`) splits
+its rows into chunks that Python threads run through the one compiled, GIL-free row
+loop `_rows`, as many threads as numba's thread count
 (`numba.set_num_threads`); each series' result depends only on its own data, so
 results do not depend on the thread count or the chunks.
 
@@ -20,15 +20,17 @@ Compile time: numba compiles each jitted function on first use as a module of it
 own, and LLVM optimises every caller's module with its callees linked in, so the cost
 grows with the depth of the call chain, with every compiled function that links the
 local solver, and with every distinct signature. Kept small here: one compiled row
-loop, `_rows`, runs pass 1, the cohort pass, the polishes and the linear fits (a
+loop, `_rows`, runs pass 1, the cohort pass and the screens, and the linear fits (a
 `kind` argument chooses), so `_lm`, `evaluate` and BVLS are linked and optimised into
-one caller, not four; the search's moves are written inside it rather than as jitted
+one caller, not three; the search's moves are written inside it rather than as jitted
 helpers (each helper that calls `_lm` would be one more module re-optimising `_lm`'s
-linked code); only `_rows`, `evaluate` and `make_work` are cached and loaded by later
-processes, callees are compiled only when they are; no argument is passed as a
-literal constant (``np.bool_(True)``, ``np.int64(1)``), which would compile a
-specialisation per constant, and every call passes the same argument types (unused
-arrays as placeholders of the right dtype and rank); and no ``parallel=True``
+linked code); only `_rows` is called from Python (`ENTRY_POINTS`), so it alone is
+loaded from the cache by later processes and its callees are compiled only when it
+is; its arguments are a few records (namedtuples: `Problem`, `Rows`, `Budget`,
+`Moves`, `State`), none a literal constant (``np.bool_(True)``, ``np.int64(1)``),
+which would compile a specialisation per constant, and every call passes the same
+field types (unused arrays as placeholders of the right dtype and rank); and no
+``parallel=True``
 (numba's parallel functions compile their loop body twice, as a kernel and inside the
 outer function).
 `actiondecomp.gaussians.warmup` compiles them ahead of the first fit.
@@ -248,12 +250,14 @@ def _chol_factor_free(A, free, n, L, idx):
 
 
 @njit(cache=True, fastmath=FM)
-def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, phi, dphi, c, free, r, J, work):
+def evaluate(z, T, N, sigma, tau, lo, hi, kaufman, want_jac, refit, at, work):
     """Basis, bounded linear solve, residual and (optionally) the VP Jacobian J (N, T)
-    = d r / d tau (row l for tau_l). Returns 0.5 * SSR.
+    = d r / d tau (row l for tau_l), into the `Point` at (one of work.now, work.trial).
+    Returns 0.5 * SSR.
 
-    refit False: phi, dphi, c, free, r and work.A already hold the linear fit at tau
-    (an evaluation just made), so only the Jacobian is computed; returns 0."""
+    refit False: at and work.A already hold the linear fit at tau (an evaluation just
+    made), so only the Jacobian is computed; returns 0."""
+    phi, dphi, c, free, r, J = at.phi, at.dphi, at.c, at.free, at.r, at.J
     A = work.A
     cost = 0.0
     if refit:
@@ -387,11 +391,19 @@ def _linear_bound(z, zz, T, N, phi, A, L, lo, hi, work):
     return 0.5 * (f0 - eps_t * mag - 2.0 * pen) - 0.5 * eps_t * cmax * cmax
 
 
-Work = namedtuple(
-    "Work",
-    "A b wf wi wb L Gi y PD dr K tn g H Hd step rhs mv L2 wi2 "
-    "phi dphi c free r J phn dphn cn frn rn Jn",
-)
+Point = namedtuple("Point", "phi dphi c free r J")
+"""The linear fit at one set of means: basis phi and d phi / d tau (N, T), weights c (N,),
+free (N,) (weights strictly inside their box), residual r (T,), Jacobian J (N, T)."""
+
+Work = namedtuple("Work", "A b wf wi wb L Gi y PD dr K tn g H Hd step rhs mv L2 wi2 now trial")
+"""Every buffer one series' LM needs: the solver's workspace, and the `Point` of the
+current means (now) and of a trial step (trial)."""
+
+
+@njit(fastmath=FM)
+def _point(T, N):
+    return Point(np.empty((N, T)), np.empty((N, T)), np.empty(N), np.empty(N, np.bool_), np.empty(T),
+                 np.empty((N, T)))
 
 
 @njit(cache=True, fastmath=FM)
@@ -402,22 +414,25 @@ def make_work(T, N):
         np.empty((2, N), np.bool_), np.empty((N, N)), np.empty((N, N)), np.empty(N),
         np.empty((N, N)), np.empty(N), np.empty((N, N)), np.empty(N), np.empty(N),
         np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N, np.bool_),
-        np.empty((N, N)), np.empty(N, np.int64),
-        np.empty((N, T)), np.empty((N, T)), np.empty(N), np.empty(N, np.bool_), np.empty(T),
-        np.empty((N, T)), np.empty((N, T)), np.empty((N, T)), np.empty(N), np.empty(N, np.bool_),
-        np.empty(T), np.empty((N, T)),
+        np.empty((N, N)), np.empty(N, np.int64), _point(T, N), _point(T, N),
     )
 
 
+XTOL = 1e-10  # the LM's step tolerance (max |step| of the means)
+GTOL = 1e-12  # and its gradient tolerance, relative to ||r||^2
+
+
 @njit(fastmath=FM)
-def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out, work):
+def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, c_out, work):
     """Projected LM from tau (modified in place). Returns (0.5 SSR, iterations, status),
     status as in `actiondecomp.lm.STATUS_MESSAGES` (0 max_iter, 1 gtol, 2 ftol, 3 xtol,
-    4 damping limit); here the gtol test is max |g| <= gtol ||r||^2."""
-    phi, dphi, c, free, r, J = work.phi, work.dphi, work.c, work.free, work.r, work.J
-    phn, dphn, cn, frn, rn, Jn = work.phn, work.dphn, work.cn, work.frn, work.rn, work.Jn
-    cost = evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(True), phi, dphi, c, free, r, J,
-                    work)
+    4 damping limit); here the gtol test is max |g| <= GTOL ||r||^2, the xtol test
+    max |step| <= XTOL."""
+    xtol, gtol = XTOL, GTOL
+    phi, dphi, c, free, r = work.now.phi, work.now.dphi, work.now.c, work.now.free, work.now.r
+    phn, dphn, cn, frn, rn = work.trial.phi, work.trial.dphi, work.trial.c, work.trial.free, work.trial.r
+    J = work.now.J
+    cost = evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(True), work.now, work)
     tn = work.tn
     g = work.g
     H = work.H
@@ -472,8 +487,7 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
             tn[a] = min(max(tau[a] + step[a], 0.0), 1.0)
             step[a] = tn[a] - tau[a]
             smax = max(smax, abs(step[a]))
-        costn = evaluate(z, T, N, sigma, tn, lo, hi, kaufman, np.bool_(False), np.bool_(True), phn, dphn, cn, frn, rn,
-                         Jn, work)
+        costn = evaluate(z, T, N, sigma, tn, lo, hi, kaufman, np.bool_(False), np.bool_(True), work.trial, work)
         # predicted reduction of the Gauss-Newton model along the clipped step
         pred = 0.0
         for a in range(N):
@@ -498,8 +512,7 @@ def _lm(z, T, N, sigma, tau, lo, hi, kaufman, max_iter, ftol, xtol, gtol, c_out,
                 r[i] = rn[i]
             cost = costn
             moved = True
-            evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(False), phi, dphi, c, free, r, J,
-                     work)
+            evaluate(z, T, N, sigma, tau, lo, hi, kaufman, np.bool_(True), np.bool_(False), work.now, work)
             if small:
                 status = 2
                 break
@@ -589,71 +602,105 @@ def _record(v, c, tau, st, mres, mc, mtau, N):
 # tight); stops after a round without improvement.
 
 
+# The records `_rows` reads. Every call passes the same field types (int64 counts,
+# float64 tolerances, C-contiguous arrays; `make_budget` makes a Budget so), so that
+# the one signature compiled and cached serves every fit.
+Problem = namedtuple("Problem", "Z Ts sigmas lo hi kaufman")
+"""The series of one call and the model: Z (P, Tmax) the series padded with zeros, Ts (P,)
+their lengths, sigmas (P, N) the Gaussians' widths in samples, lo, hi (N,) the weights'
+bounds, kaufman (bool) Kaufman's Jacobian instead of Golub-Pereyra's."""
+
+Rows = namedtuple("Rows", "tau start group visit")
+"""The means a loop starts from: tau (M, N); for a pool, start (G + 1,) where each group's
+rows begin, group (P,) each series' group and visit (P,) the order the series are visited
+in; for the linear fits, group (M,) the series of each row."""
+
+Budget = namedtuple(
+    "Budget",
+    "screen_iter n_keep lin_keep max_iter ftol explore_ftol explore_iter swap_rounds n_perturb perturb_rounds",
+)
+"""A pass's budgets and tolerances (`_rows`' docstring says what each does)."""
+
+_BUDGET_TYPES = (int, int, int, int, float, float, int, int, int, int)
+
+Moves = namedtuple("Moves", "pairs kinds vals")
+"""The search's moves: pairs (n, 2) the Gaussian pairs a swap exchanges; kinds, vals
+(R, N) the perturbations (`fit.perturbation_table`; pass 1 only)."""
+
+State = namedtuple("State", "tau c cost iters status mres mc mtau")
+"""Per series (or per row of the linear fits): means tau (P, N), weights c (P, N), 0.5 SSR
+cost (P,), LM iterations iters (P,), status (P,) of the LM that produced the means, and
+the buffer of converged minima mres (P, B), mc, mtau (P, B, N)."""
+
+
+def make_budget(**values) -> Budget:
+    """A Budget of these fields (the others 0), each an int or a float as the kernels are
+    compiled for."""
+    unknown = sorted(set(values) - set(Budget._fields))
+    if unknown:
+        raise TypeError(f"not fields of Budget: {', '.join(unknown)}")
+    return Budget(*(t(values.get(name, 0)) for name, t in zip(Budget._fields, _BUDGET_TYPES)))
+
+
 # The kinds of row loop of `_rows`: one compiled entry point runs them all, so that LLVM
 # optimises the local solver's linked code once, not once per entry point (each entry
 # point is a module of its own with `_lm`, `evaluate` and BVLS linked in again).
-ALONE, POOL, POLISH, LINEAR = 0, 1, 2, 3
+ALONE, POOL, LINEAR = 0, 1, 2
 
 
 @njit(cache=True, nogil=True, fastmath=FM)
-def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit, lin_keep, screen_iter, n_keep,
-          kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
-          perturb_rounds, perturb_iter, tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau):
-    """Rows r0..r1-1 of one of four loops (`kind`); the arguments a kind does not use are
-    not read.
+def _rows(r0, r1, kind, problem, rows, budget, moves, state):
+    """Rows r0..r1-1 of one of three loops (`kind`) over the series of `problem`; the
+    fields a kind does not use are not read.
 
-    ALONE (pass 1, every series alone; rows = the starts (S, N)): every start runs
+    ALONE (pass 1, every series alone; rows.tau = the starts (S, N)): every start runs
     `screen_iter` LM iterations and the n_keep best continue to convergence (n_keep = 0:
     every start runs to convergence); the best goes through `swap_rounds` rounds of pair
-    swaps, then `perturb_rounds` rounds of n_perturb perturbations (kinds, vals), then (if
-    those improved it) swaps again. Writes tau_io, c_out, cost_out, iters_io (every LM
-    iteration spent on the series), status_io (the stopping reason of the LM that produced
-    the kept means) and the minima buffers mres, mc, mtau (P, B[, N]; filled with inf / 0
-    by the caller).
+    swaps, then `perturb_rounds` rounds of n_perturb perturbations (moves.kinds, vals), then
+    (if those improved it) swaps again; a swap or perturbation is polished for at most
+    `explore_iter` iterations with the looser tolerance `explore_ftol`, and converged with
+    `ftol` (at most `max_iter` iterations) if promising. Writes every
+    field of `state`: iters (every LM iteration spent on the series), status (the stopping
+    reason of the LM that produced the kept means), the minima buffers filled with inf / 0
+    by the caller.
 
-    POOL (one cohort pass, or the atlas or retrieval screen; rows = the pool (M, N),
-    row_index = each series' group g, row_start = where each group's rows start; the
-    series visited in the order visit[r0:r1]): series p starts from its current means
-    tau_io[p] (re-evaluated: same cost and weights as when they were found) and screens
-    rows[row_start[g]:row_start[g + 1]]: the bounded linear fit at every row, the lin_keep
-    best run `screen_iter` LM iterations, the n_keep best of those converge. Consecutive
-    series of `visit` with one group, length and widths share each row's basis, Gram
-    matrix and Cholesky factor to bound each one's linear-fit cost at the row from below
-    (`_linear_bound`), and each series makes the linear fit only at the rows its bounds
-    do not rule out of the lin_keep lowest. The best replaces the current means only if
-    lower (then swaps follow), so a pass never raises a series' residual. iters_io,
-    status_io, minima buffers updated.
+    POOL (one cohort pass, or the atlas screen; rows.tau = the pool (M, N), rows.group =
+    each series' group g, rows.start = where each group's rows start; the series visited
+    in the order rows.visit[r0:r1]): series p starts from its current means state.tau[p]
+    (re-evaluated: same cost and weights as when they were found) and screens
+    tau[start[g]:start[g + 1]]: the bounded linear fit at every row, the lin_keep best run
+    `screen_iter` LM iterations, the n_keep best of those converge. Consecutive series of
+    `visit` with one group, length and widths share each row's basis, Gram matrix and
+    Cholesky factor to bound each one's linear-fit cost at the row from below
+    (`_linear_bound`), and each series makes the linear fit only at the rows its bounds do
+    not rule out of the lin_keep lowest. The best replaces the current means only if
+    lower (then swaps follow), so a pass never raises a series' residual. iters, status
+    and the minima buffers updated.
 
-    POLISH (rows = starts (Q, N), row q on series row_index[q]): LM from every start to
-    convergence; tau_io, c_out (Q, N), cost_out, iters_io, status_io (Q,) per start.
-
-    LINEAR (rows = means (Q, N), row q on series row_index[q]): the bounded linear fit at
-    the given means (no LM step): c_out (Q, N) and 0.5 SSR cost_out (Q,).
+    LINEAR (rows.tau = means (Q, N), row q on series rows.group[q]): the bounded linear
+    fit at the given means (no LM step): state.c (Q, N) and the 0.5 SSR state.cost (Q,).
     """
+    Z, Ts, sigmas, lo, hi, kaufman = problem.Z, problem.Ts, problem.sigmas, problem.lo, problem.hi, problem.kaufman
     N = sigmas.shape[1]
-    if kind == POLISH:
-        for q in range(r0, r1):
-            p = row_index[q]
-            T = Ts[p]
-            w = make_work(T, N)
-            for j in range(N):
-                tau_io[q, j] = min(max(rows[q, j], 0.0), 1.0)
-            v, it, st = _lm(Z[p, :T], T, N, sigmas[p], tau_io[q], lo, hi, kaufman, max_iter, ftol,
-                            1e-10, 1e-12, c_out[q], w)
-            cost_out[q] = v
-            iters_io[q] = it
-            status_io[q] = st
-        return
+    tau_io, c_out, cost_out, iters_io, status_io = state.tau, state.c, state.cost, state.iters, state.status
+    mres, mc, mtau = state.mres, state.mc, state.mtau
     if kind == LINEAR:
         for q in range(r0, r1):
-            p = row_index[q]
+            p = rows.group[q]
             T = Ts[p]
             w = make_work(T, N)
-            cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], rows[q], lo, hi, np.bool_(False), np.bool_(False),
-                                   np.bool_(True), w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+            cost_out[q] = evaluate(Z[p, :T], T, N, sigmas[p], rows.tau[q], lo, hi, np.bool_(False), np.bool_(False),
+                                   np.bool_(True), w.now, w)
             for j in range(N):
-                c_out[q, j] = w.c[j]
+                c_out[q, j] = w.now.c[j]
         return
+    row_start, row_index, visit = rows.start, rows.group, rows.visit
+    rtau = rows.tau
+    screen_iter, n_keep, lin_keep, max_iter = budget.screen_iter, budget.n_keep, budget.lin_keep, budget.max_iter
+    ftol, ftol_explore, swap_rounds = budget.ftol, budget.explore_ftol, budget.swap_rounds
+    explore_iter = budget.explore_iter
+    n_perturb, perturb_rounds = budget.n_perturb, budget.perturb_rounds
+    pairs, kinds, vals = moves.pairs, moves.kinds, moves.vals
     blk_start = r0  # the POOL block of series sharing the linear fits' bases: visit[blk_start:blk_end]
     blk_end = r0
     bound_blk = np.empty((0, 0))
@@ -668,7 +715,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
         bt = np.empty(N)
         used = 0
         if kind == ALONE:
-            S = rows.shape[0]
+            S = rtau.shape[0]
             taus = np.empty((S, N))
             costs = np.empty(S)
             status = 0
@@ -679,9 +726,9 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
             sts = np.empty(S if direct else 0, np.int64)
             for s in range(S):
                 for j in range(N):
-                    taus[s, j] = min(max(rows[s, j], 0.0), 1.0)
+                    taus[s, j] = min(max(rtau[s, j], 0.0), 1.0)
                 v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter if direct else screen_iter,
-                                ftol, 1e-10, 1e-12, cc, w)
+                                ftol, cc, w)
                 costs[s] = v
                 used += it
                 if direct:
@@ -698,8 +745,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                     for j in range(N):
                         cc[j] = cs[s, j]
                 else:
-                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol,
-                                    1e-10, 1e-12, cc, w)
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol, cc, w)
                     used += it
                 _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
                 if v < best:
@@ -711,10 +757,9 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
             rounds = swap_rounds
             n_rounds = perturb_rounds
         else:
-            best = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), np.bool_(True), w.phi,
-                            w.dphi, w.c, w.free, w.r, w.J, w)
+            best = evaluate(z, T, N, sigmas[p], tau_io[p], lo, hi, kaufman, np.bool_(False), np.bool_(True), w.now, w)
             for j in range(N):
-                c_out[p, j] = w.c[j]
+                c_out[p, j] = w.now.c[j]
             g = row_index[p]
             a0 = row_start[g]
             M = row_start[g + 1] - a0
@@ -735,7 +780,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                     # each row's basis, Gram matrix and its factor made once for the block, and
                     # each series' lower bound on its linear fit's cost at the row
                     bound_blk = np.full((blk_end - blk_start, M), -np.inf)
-                    if lin_keep < M:  # else every row is fitted anyway (the retrieval screen): no bounds
+                    if lin_keep < M:  # else every row is fitted anyway (a pool of at most lin_keep rows): no bounds
                         zz = np.empty(blk_end - blk_start)
                         for u in range(blk_end - blk_start):
                             zu = Z[visit[blk_start + u], :T]
@@ -744,18 +789,18 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                                 s += zu[i] * zu[i]
                             zz[u] = s
                         for m in range(M):
-                            _basis(rows[a0 + m], T, sigmas[p], N, w.phi, w.dphi)
+                            _basis(rtau[a0 + m], T, sigmas[p], N, w.now.phi, w.now.dphi)
                             for a in range(N):
                                 for bc in range(a + 1):
                                     s = 0.0
                                     for i in range(T):
-                                        s += w.phi[a, i] * w.phi[bc, i]
+                                        s += w.now.phi[a, i] * w.now.phi[bc, i]
                                     w.A[a, bc] = s
                                     w.A[bc, a] = s
-                                w.free[a] = True
-                            _chol_factor_free(w.A, w.free, N, w.L, w.wi)
+                                w.now.free[a] = True
+                            _chol_factor_free(w.A, w.now.free, N, w.L, w.wi)
                             for u in range(blk_end - blk_start):
-                                bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, w.phi,
+                                bound_blk[u, m] = _linear_bound(Z[visit[blk_start + u], :T], zz[u], T, N, w.now.phi,
                                                                 w.A, w.L, lo, hi, w)
                 # the linear fit (`evaluate`, as when every row was fitted) only at rows that can
                 # be among the n_lin lowest, +inf at the others, in the order of their lower
@@ -771,8 +816,8 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                 for m in np.argsort(bound):
                     if n_lin == 0 or (count >= n_lin and bound[m] > theta):
                         break
-                    v = evaluate(z, T, N, sigmas[p], rows[a0 + m], lo, hi, kaufman, np.bool_(False), np.bool_(True),
-                                 w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
+                    v = evaluate(z, T, N, sigmas[p], rtau[a0 + m], lo, hi, kaufman, np.bool_(False), np.bool_(True),
+                                 w.now, w)
                     lin[m] = v
                     if count < n_lin:
                         top[count] = v
@@ -790,9 +835,8 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                 costs = np.empty(n_lin)
                 for q in range(n_lin):
                     for j in range(N):
-                        taus[q, j] = rows[a0 + order[q], j]
-                    v, it, st = _lm(z, T, N, sigmas[p], taus[q], lo, hi, kaufman, screen_iter, ftol, 1e-10, 1e-12,
-                                    cc, w)
+                        taus[q, j] = rtau[a0 + order[q], j]
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[q], lo, hi, kaufman, screen_iter, ftol, cc, w)
                     costs[q] = v
                     used += it
                 order2 = np.argsort(costs)
@@ -800,8 +844,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                 bst = 0
                 for q in range(min(n_keep, n_lin)):
                     s = order2[q]
-                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12,
-                                    cc, w)
+                    v, it, st = _lm(z, T, N, sigmas[p], taus[s], lo, hi, kaufman, max_iter, ftol, cc, w)
                     used += it
                     _record(v, cc, taus[s], st, mres[p], mc[p], mtau[p], N)
                     if v < bv * (1.0 - PROMISING):
@@ -833,10 +876,10 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                             tt[j] = tau[j]
                         tt[a] = tau[b]
                         tt[b] = tau[a]
-                        v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, swap_iter, ftol_explore, 1e-10, 1e-12, cp, w)
+                        v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, explore_iter, ftol_explore, cp, w)
                         _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
-                        if v < best * (1.0 - PROMISING) and (ftol_explore > ftol or it >= swap_iter):
-                            v, it2, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
+                        if v < best * (1.0 - PROMISING) and (ftol_explore > ftol or it >= explore_iter):
+                            v, it2, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, max_iter, ftol, cp, w)
                             it += it2
                             _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
                         used += it
@@ -867,8 +910,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                             tt[j] = min(max(tau[kk - 3] + vals[k, j], 0.0), 1.0)
                         else:
                             tt[j] = tau[j]
-                    v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, perturb_iter, ftol_explore, 1e-10, 1e-12,
-                                    cp, w)
+                    v, it, st = _lm(z, T, N, sigmas[p], tt, lo, hi, kaufman, explore_iter, ftol_explore, cp, w)
                     used += it
                     _record(v, cp, tt, st, mres[p], mc[p], mtau[p], N)
                     if v < bv:
@@ -877,7 +919,7 @@ def _rows(r0, r1, kind, Z, Ts, sigmas, lo, hi, rows, row_start, row_index, visit
                             bt[j] = tt[j]
                 if not bv < best * (1.0 - PROMISING):
                     break
-                v, it, st = _lm(z, T, N, sigmas[p], bt, lo, hi, kaufman, max_iter, ftol, 1e-10, 1e-12, cp, w)
+                v, it, st = _lm(z, T, N, sigmas[p], bt, lo, hi, kaufman, max_iter, ftol, cp, w)
                 used += it
                 _record(v, cp, bt, st, mres[p], mc[p], mtau[p], N)
                 if not v < best * (1.0 - PROMISING):
@@ -914,50 +956,38 @@ def _over_rows(kernel, n_rows, *args):
         list(pool.map(lambda ab: kernel(ab[0], ab[1], *args), zip(edges[:-1], edges[1:])))
 
 
-# Placeholders for the arguments of `_rows` a kind does not read (the dtypes and ranks of
+# Placeholders for the fields of the records a kind does not read (the dtypes and ranks of
 # the real ones, so that every call has the one signature compiled and cached).
 _NO_INT = np.zeros(1, dtype=np.int64)
 _NO_INT2 = np.zeros((1, 1), dtype=np.int64)
 _NO_FLOAT2 = np.zeros((1, 1))
 _NO_FLOAT3 = np.zeros((1, 1, 1))
+_NO_BUDGET = make_budget()
+_NO_MOVES = Moves(_NO_INT2, _NO_INT2, _NO_FLOAT2)
 
 
-def alone_batch(Z, Ts, sigmas, lo, hi, starts, screen_iter, n_keep, kaufman, max_iter, ftol, ftol_explore,
-                swap_rounds, pairs, swap_iter, kinds, vals, n_perturb, perturb_rounds, perturb_iter,
-                tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau):
-    """Pass 1 over every row of Z (P, Tmax); the ALONE loop of `_rows`."""
-    _over_rows(_rows, Z.shape[0], ALONE, Z, Ts, sigmas, lo, hi, starts, _NO_INT, _NO_INT, _NO_INT, 0, screen_iter,
-               n_keep, kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, kinds, vals, n_perturb,
-               perturb_rounds, perturb_iter, tau_out, c_out, cost_out, iters_out, status_out, mres, mc, mtau)
+def alone_batch(problem: Problem, starts, budget: Budget, moves: Moves, state: State):
+    """Pass 1 over every series of `problem` from the starts (S, N); the ALONE loop of `_rows`."""
+    _over_rows(_rows, problem.Z.shape[0], ALONE, problem, Rows(starts, _NO_INT, _NO_INT, _NO_INT), budget, moves,
+               state)
 
 
-def pool_batch(Z, Ts, sigmas, lo, hi, pool, pool_start, group, lin_keep, screen_iter, n_keep, kaufman, max_iter,
-               ftol, ftol_explore, swap_rounds, pairs, swap_iter, tau_io, c_out, cost_out, iters_io, status_io,
-               mres, mc, mtau):
-    """One cohort pass (or screen) over every row of Z; the POOL loop of `_rows`. The series
+def pool_batch(problem: Problem, pool, pool_start, group, budget: Budget, pairs, state: State):
+    """One cohort pass (or screen) over every series of `problem`: series p screens
+    pool[pool_start[g]:pool_start[g + 1]], g = group[p]; the POOL loop of `_rows`. The series
     are visited sorted by group, length and widths, so that those screening the same rows
     with the same basis are neighbours and share it (each series' result is its own)."""
-    visit = np.lexsort(tuple(sigmas[:, j] for j in range(sigmas.shape[1] - 1, -1, -1)) + (Ts, group))
-    _over_rows(_rows, Z.shape[0], POOL, Z, Ts, sigmas, lo, hi, pool, pool_start, group, visit.astype(np.int64),
-               lin_keep, screen_iter, n_keep,
-               kaufman, max_iter, ftol, ftol_explore, swap_rounds, pairs, swap_iter, _NO_INT2, _NO_FLOAT2, 0, 0, 1,
-               tau_io, c_out, cost_out, iters_io, status_io, mres, mc, mtau)
+    sigmas = problem.sigmas
+    visit = np.lexsort(tuple(sigmas[:, j] for j in range(sigmas.shape[1] - 1, -1, -1)) + (problem.Ts, group))
+    _over_rows(_rows, problem.Z.shape[0], POOL, problem, Rows(pool, pool_start, group, visit.astype(np.int64)),
+               budget, Moves(pairs, _NO_INT2, _NO_FLOAT2), state)
 
 
-def polish_owned(Z, Ts, sigmas, lo, hi, owners, tau0, kaufman, max_iter, ftol, tau_out, c_out, cost_out,
-                 iters_out, status_out):
-    """LM from every start tau0 (Q, N), start q on series owners[q]; the POLISH loop of `_rows`."""
-    _over_rows(_rows, tau0.shape[0], POLISH, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0,
-               kaufman, max_iter, ftol, ftol, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, tau_out, c_out, cost_out,
-               iters_out, status_out, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
+def linear_batch(problem: Problem, tau, owners, c_out, cost_out):
+    """The bounded linear fit at every row of tau (Q, N), row q on series owners[q]: weights
+    into c_out (Q, N), 0.5 SSR into cost_out (Q,); the LINEAR loop of `_rows`."""
+    _over_rows(_rows, tau.shape[0], LINEAR, problem, Rows(tau, _NO_INT, owners, _NO_INT), _NO_BUDGET, _NO_MOVES,
+               State(_NO_FLOAT2, c_out, cost_out, _NO_INT, _NO_INT, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3))
 
 
-def linear_owned(Z, Ts, sigmas, lo, hi, owners, tau0, c_out, cost_out):
-    """Bounded linear fit at every row of tau0 (Q, N), row q on series owners[q]; the LINEAR
-    loop of `_rows` (whether a row per series, for `previous=`, or many)."""
-    _over_rows(_rows, tau0.shape[0], LINEAR, Z, Ts, sigmas, lo, hi, tau0, _NO_INT, owners, _NO_INT, 0, 1, 0, False,
-               1, 0.0, 0.0, 0, _NO_INT2, 1, _NO_INT2, _NO_FLOAT2, 0, 0, 1, _NO_FLOAT2, c_out, cost_out, _NO_INT,
-               _NO_INT, _NO_FLOAT2, _NO_FLOAT3, _NO_FLOAT3)
-
-
-ENTRY_POINTS = (_rows, evaluate, make_work)
+ENTRY_POINTS = (_rows,)

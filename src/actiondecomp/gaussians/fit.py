@@ -297,21 +297,16 @@ def perturbation_table(n_gaussians: int, n_rows: int, seed: int = 0, moves=MOVES
     return kinds, vals
 
 
-def atlas_screen_rows(n_gaussians: int, atlas: str = "none", n_random: int = 0, seed: int = 0,
-                      n_rows: int | None = None) -> np.ndarray:
+def atlas_screen_rows(n_gaussians: int, atlas: str = "none", n_rows: int | None = None) -> np.ndarray:
     """The rows (M, N) the atlas screen of pass 1 tries on every series: the first
     `n_rows` (None: all) of the shipped atlas `atlas`'s configurations for N
-    (`FitOptions.atlas`; none for an N it does not hold), then `n_random` uniform draws
-    from `seed` (stream 2, apart from the starts' and the perturbations'). The same for
-    every series."""
+    (`FitOptions.atlas`; none for an N it does not hold). The same for every series."""
     from ._atlas import atlas_rows
 
     N = int_argument("n_gaussians", n_gaussians, 1)
     rows = atlas_rows(atlas, N)
     if n_rows is not None:
         rows = rows[:int_argument("atlas_rows", n_rows, 0)]
-    if n_random:
-        rows = np.vstack([rows, np.random.default_rng([seed, 2]).uniform(0.0, 1.0, (n_random, N))])
     # a writable copy: the kernels are compiled for writable arrays (a read-only one is another type)
     return np.array(rows, dtype=float, order="C")
 
@@ -358,12 +353,32 @@ def _kernel_inputs(N: int, c_bounds, opts: FitOptions):
     return lo, hi, np.ascontiguousarray(S0), pairs
 
 
-def _local_inputs(N, c_bounds, jacobian):
-    """Bounds lo, hi (N,) and the Kaufman flag of the bare local solver (`polish_starts`, ...)."""
-    N = int_argument("n_gaussians", N, 1)
-    opts = FitOptions(jacobian=jacobian)
-    lo, hi = check_c_bounds(c_bounds, N)
-    return lo, hi, opts.jacobian == "kaufman"
+EXPLORE_ITER = 200  # LM iterations of one exploratory polish (a swap or a perturbation) at most
+
+# Each pass of the search -> its budgets: the fields of the kernels' record
+# (`_kernels.Budget`) and the FitOptions field each is set from. The one place where the
+# options reach the kernels; every pass also runs with max_iter, ftol, explore_ftol
+# (raised to ftol if below it) and EXPLORE_ITER, and a field not named is 0.
+PASS_BUDGETS = {
+    # strategy "single": n_keep 0, every start to convergence, nothing after
+    "single": {"screen_iter": "screen_iter"},
+    # pass 1 of "multistart": screened starts, swaps, perturbation rounds
+    "alone": {"screen_iter": "screen_iter", "n_keep": "n_polish", "swap_rounds": "swap_rounds",
+              "n_perturb": "n_perturb", "perturb_rounds": "perturb_rounds"},
+    # the atlas screen, the end of pass 1
+    "atlas": {"screen_iter": "pool_screen_iter", "lin_keep": "atlas_screen", "n_keep": "atlas_polish",
+              "swap_rounds": "swap_rounds"},
+    # a cohort pass
+    "cohort": {"screen_iter": "pool_screen_iter", "lin_keep": "pool_screen", "n_keep": "pool_polish",
+               "swap_rounds": "swap_rounds"},
+}
+
+
+def _budget(kernels, kind: str, opts: FitOptions):
+    """The kernels' Budget of the pass `kind` (`PASS_BUDGETS`) under opts."""
+    return kernels.make_budget(max_iter=opts.max_iter, ftol=opts.ftol, explore_ftol=max(opts.explore_ftol, opts.ftol),
+                               explore_iter=EXPLORE_ITER,
+                               **{field: getattr(opts, name) for field, name in PASS_BUDGETS[kind].items()})
 
 
 def fit_gaussians(
@@ -398,18 +413,13 @@ def fit_gaussians(
         search (`n_perturb` perturbations of the current means from
         `perturbation_table(N, n_perturb * perturb_rounds, seed)`, each polished; the
         round's best kept if lower, stop after a round without gain; each perturbation
-        polished for at most `perturb_iter` iterations, the round's best then to
-        convergence), then one swap round if that helped; then the atlas screen
-        (`atlas_screen_rows(N, atlas, atlas_random, seed, atlas_rows)`, skipped when empty): the
+        polished for at most `EXPLORE_ITER` (200) iterations, as is each swap, the
+        round's best then to convergence), then one swap round if that helped; then the
+        atlas screen (`atlas_screen_rows(N, atlas, atlas_rows)`, skipped when empty): the
         bounded linear fit at every row, the `atlas_screen` lowest run
         `pool_screen_iter` LM iterations, the `atlas_polish` best converge, the lowest
-        replaces the fit only if lower (then swap rounds); then, with `retrieval` (off
-        by default), the retrieval screen: the best means and recorded minima of the
-        `retrieval_k` shipped training series nearest the series' shape
-        (`actiondecomp.gaussians._retrieval`; N = 6 only) each run `pool_screen_iter`
-        LM iterations, the `retrieval_polish` best converge, the lowest replaces the
-        fit only if lower (then swap rounds). Then `cohort_rounds` cohort passes
-        (below).
+        replaces the fit only if lower (then swap rounds). Then `cohort_rounds` cohort
+        passes (below). `PASS_BUDGETS` maps each pass to the options it runs with.
         "single": LM to convergence from each start, best wins, nothing else (with the
         default start j/(N+1) alone this is the paper's varpro.m setup).
     Cohort passes (multistart only): the series of one call are a cohort, split by
@@ -450,12 +460,6 @@ def fit_gaussians(
         check_n_gaussians(N, z.size, f"series {k}")
     lo, hi, S0, pairs = _kernel_inputs(N, c_bounds, opts)
     strategy = opts.strategy
-    ints = {name: getattr(opts, name) for name in (
-        "screen_iter", "n_polish", "swap_rounds", "swap_iter", "n_perturb", "perturb_rounds", "perturb_iter",
-        "cohort_rounds", "pool_size", "pool_screen", "pool_screen_iter", "pool_polish", "pool_per_series",
-        "atlas_screen", "atlas_polish", "retrieval_k", "retrieval_polish", "max_iter")}
-    ftol = opts.ftol
-    explore_ftol = max(opts.explore_ftol, ftol)
     P = len(series)
     g = check_groups(groups, P)
     if pool is not None and strategy != "multistart":
@@ -471,28 +475,23 @@ def fit_gaussians(
             raise ValueError(f"previous must hold one fit with {N} means per series ({P}), got {len(previous)}")
     if not series:
         return []
-    run = _Run(series, N, lo, hi, pairs, opts.jacobian == "kaufman", ints, ftol, explore_ftol)
+    run = _Run(series, N, lo, hi, pairs, opts)
     if previous is None:
         if strategy == "single":
-            run.alone(S0, single_start=True, swaps=0, kinds=None, vals=None, n_perturb=0, rounds=0)
+            run.alone(S0, "single")
         else:
-            kinds, vals = perturbation_table(N, ints["n_perturb"] * ints["perturb_rounds"], opts.seed, _MOVES_IN_USE)
-            run.alone(S0, single_start=False, swaps=ints["swap_rounds"], kinds=kinds, vals=vals,
-                      n_perturb=ints["n_perturb"], rounds=ints["perturb_rounds"])
-            rows = atlas_screen_rows(N, opts.atlas, opts.atlas_random, opts.seed, opts.atlas_rows)
+            kinds, vals = perturbation_table(N, opts.n_perturb * opts.perturb_rounds, opts.seed, _MOVES_IN_USE)
+            run.alone(S0, "alone", kinds, vals)
+            rows = atlas_screen_rows(N, opts.atlas, opts.atlas_rows)
             if len(rows):
                 run.atlas_screen(rows)
-            if opts.retrieval != "none":
-                from ._retrieval import retrieved_rows
-
-                run.retrieval_screen(*retrieved_rows(series, opts.retrieval, N, ints["retrieval_k"]))
     else:
         run.load(previous)
     if strategy == "multistart":
         if pool is not None:
             run.cohort_pass(pool, g)
-        elif previous is None or ints["cohort_rounds"]:
-            for _ in range(ints["cohort_rounds"]):
+        elif previous is None or opts.cohort_rounds:
+            for _ in range(opts.cohort_rounds):
                 run.cohort_pass(run.pool(g), g)
     out = run.fits()
     return out[0] if single else out
@@ -516,27 +515,28 @@ def _check_pool(pool, N) -> CohortPool:
 class _Run:
     """The state of one call's search over P series (kernel arrays), pass by pass."""
 
-    def __init__(self, series, N, lo, hi, pairs, kaufman, ints, ftol, explore_ftol):
+    def __init__(self, series, N, lo, hi, pairs, opts: FitOptions):
         self.k = _compiled_kernels()  # numba (~0.2 s to import) loads on the first fit, not with the package
-        self.series, self.N, self.lo, self.hi, self.pairs, self.kaufman = series, N, lo, hi, pairs, kaufman
-        self.o, self.ftol, self.explore_ftol = ints, ftol, explore_ftol
+        self.series, self.N, self.pairs, self.o = series, N, pairs, opts
         P = len(series)
-        self.Z, self.Ts, self.sigmas = _pack(series, N)
+        self.problem = self.k.Problem(*_pack(series, N), lo, hi, opts.jacobian == "kaufman")
         self.tau, self.c, self.cost = np.zeros((P, N)), np.zeros((P, N)), np.zeros(P)
         self.iters, self.status = np.zeros(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
         self.passes = np.ones(P, dtype=np.int64)
         self.mres = np.full((P, N_MINIMA), np.inf)
         self.mc, self.mtau = np.zeros((P, N_MINIMA, N)), np.zeros((P, N_MINIMA, N))
 
-    def alone(self, S0, single_start, swaps, kinds, vals, n_perturb, rounds):
-        o = self.o
+    def _state(self):
+        """The kernels' State record of the current fits (views: the kernels write into them)."""
+        return self.k.State(self.tau, self.c, self.cost, self.iters, self.status, self.mres, self.mc, self.mtau)
+
+    def alone(self, S0, kind, kinds=None, vals=None):
+        """Pass 1 from the starts S0 (S, N): `kind` "single" or "alone" (`PASS_BUDGETS`),
+        with the perturbation table kinds, vals (`perturbation_table`) for "alone"."""
         if kinds is None or not len(kinds):
             kinds, vals = np.zeros((1, self.N), dtype=np.int64), np.zeros((1, self.N))
-        self.k.alone_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, S0, o["screen_iter"],
-                           0 if single_start else o["n_polish"], self.kaufman, o["max_iter"], self.ftol,
-                           self.explore_ftol, swaps, self.pairs, o["swap_iter"], np.ascontiguousarray(kinds),
-                           np.ascontiguousarray(vals), n_perturb, rounds, o["perturb_iter"], self.tau, self.c, self.cost, self.iters,
-                           self.status, self.mres, self.mc, self.mtau)
+        moves = self.k.Moves(self.pairs, np.ascontiguousarray(kinds), np.ascontiguousarray(vals))
+        self.k.alone_batch(self.problem, S0, _budget(self.k, kind, self.o), moves, self._state())
 
     def load(self, previous):
         for k, f in enumerate(previous):
@@ -545,50 +545,36 @@ class _Run:
             m = min(len(f.minima_residual), N_MINIMA)
             self.mres[k, :m] = f.minima_residual[:m]
             self.mc[k, :m], self.mtau[k, :m] = f.minima_c[:m], f.minima_tau[:m]
-        self.k.linear_owned(self.Z, self.Ts, self.sigmas, self.lo, self.hi, np.arange(len(self.series), dtype=np.int64),
-                            np.clip(self.tau, 0.0, 1.0), self.c, self.cost)
+        self.k.linear_batch(self.problem, np.clip(self.tau, 0.0, 1.0), np.arange(len(self.series), dtype=np.int64),
+                            self.c, self.cost)
 
     def atlas_screen(self, rows):
         """The last step of pass 1: every series screens the same rows (one pool_batch
         over a single group), keeps its fit unless a polished row is lower; not a cohort
         pass (n_passes unchanged): the result depends on the series and the options only."""
         self._screen(rows, np.array([0, len(rows)], dtype=np.int64), np.zeros(len(self.series), dtype=np.int64),
-                     self.o["atlas_screen"], self.o["atlas_polish"])
-
-    def retrieval_screen(self, rows, start):
-        """After the atlas screen: series p screens its own rows rows[start[p]:start[p + 1]]
-        (`_retrieval.retrieved_rows`: its shape's nearest training series' minima), as one
-        pool_batch with a group per series: every row runs `pool_screen_iter` LM
-        iterations, the `retrieval_polish` best converge, the lowest replaces the fit only
-        if lower. Not a cohort pass: the result depends on the series and the options only."""
-        if len(rows):
-            self._screen(rows, start, np.arange(len(self.series), dtype=np.int64), int(np.diff(start).max()),
-                         self.o["retrieval_polish"])
+                     "atlas")
 
     def cohort_pass(self, pool: CohortPool, groups):
         order = np.argsort(pool.group, kind="stable")
         ptau, pg = np.ascontiguousarray(pool.tau[order]), pool.group[order]
         n_groups = int(max(groups.max(initial=0), pg.max(initial=-1))) + 1
         start = np.searchsorted(pg, np.arange(n_groups + 1)).astype(np.int64)
-        self._screen(ptau, start, groups, self.o["pool_screen"], self.o["pool_polish"])
+        self._screen(ptau, start, groups, "cohort")
         self.passes += 1
 
-    def _screen(self, rows, start, groups, lin_keep, n_keep):
+    def _screen(self, rows, start, groups, kind):
         """One pool_batch: series p screens rows[start[g]:start[g + 1]], g = groups[p] (the
-        bounded linear fit at each, the lin_keep lowest run pool_screen_iter LM iterations,
-        the n_keep best converge), and keeps its fit unless a polished row is lower."""
-        o = self.o
-        self.k.pool_batch(self.Z, self.Ts, self.sigmas, self.lo, self.hi, rows, start, groups, lin_keep,
-                          o["pool_screen_iter"], n_keep, self.kaufman, o["max_iter"], self.ftol, self.explore_ftol,
-                          o["swap_rounds"], self.pairs, o["swap_iter"], self.tau, self.c, self.cost, self.iters,
-                          self.status, self.mres, self.mc, self.mtau)
+        bounded linear fit at each, the lin_keep lowest run screen_iter LM iterations, the
+        n_keep best converge: the budget of `kind`, "atlas" or "cohort", `PASS_BUDGETS`),
+        and keeps its fit unless a polished row is lower."""
+        self.k.pool_batch(self.problem, rows, start, groups, _budget(self.k, kind, self.o), self.pairs, self._state())
 
     def pool(self, groups) -> CohortPool:
         """cohort_pool of the current fits (the same rows as `cohort_pool(self.fits(), ...)`)."""
         o = self.o
         extra = [self.mtau[k, :int(np.sum(np.isfinite(self.mres[k])))] for k in range(len(self.series))]
-        return _pool_rows(self.tau, extra if o["pool_per_series"] > 1 else None, groups, o["pool_size"],
-                          o["pool_per_series"])
+        return _pool_rows(self.tau, extra if o.pool_per_series > 1 else None, groups, o.pool_size, o.pool_per_series)
 
     def fits(self) -> list[STFit]:
         out = []
@@ -618,14 +604,13 @@ def _compiled_kernels():
 
 
 def run_every_kernel() -> None:
-    """One tiny fit through each kind of compiled row loop (pass 1, a cohort pass, a fit
-    from previous fits, the bare polish, the linear fits): what compiles them, or loads
-    them from numba's cache (`actiondecomp.gaussians.warmup`)."""
+    """Tiny fits through each kind of the compiled row loop (pass 1, a cohort pass, the
+    linear fits of a fit from previous fits): what compiles it, or loads it from numba's
+    cache (`actiondecomp.gaussians.warmup`). Every kind is one compiled function with one
+    signature, so the first fit compiles it all."""
     zs = [np.sin(np.linspace(0.0, 3.0, 40)), np.cos(np.linspace(0.0, 2.0, 30))]
     fits = fit_gaussians(zs, 2, n_random_starts=2, n_perturb=1, perturb_rounds=1, cohort_rounds=1)  # pass 1, pool
     fit_gaussians(zs, 2, previous=fits, cohort_rounds=0)  # from previous fits
-    polish_starts(zs[0], [[0.3, 0.7]])
-    linear_residuals(zs[0], [[0.3, 0.7]])
 
 
 def _pack(series, N):
@@ -637,78 +622,3 @@ def _pack(series, N):
         Z[k, : z.size] = z
     sigmas = np.ascontiguousarray(Ts[:, None] / (2.0 * np.arange(1, N + 1))[None, :])
     return Z, Ts, sigmas
-
-
-def _owned_starts(series, starts, owners):
-    starts = np.ascontiguousarray(np.atleast_2d(np.asarray(starts, float)))
-    if owners is None:
-        if len(series) != 1:
-            raise ValueError("owners is required with more than one series")
-        owners = np.zeros(starts.shape[0], dtype=np.int64)
-    owners = np.ascontiguousarray(np.asarray(owners, dtype=np.int64))
-    if owners.shape != (starts.shape[0],):
-        raise ValueError(f"owners must have one entry per start ({starts.shape[0]}), got shape {owners.shape}")
-    if owners.size and (owners.min() < 0 or owners.max() >= len(series)):
-        raise ValueError(f"owners must index the {len(series)} series")
-    if not np.all(np.isfinite(starts)):
-        raise ValueError("starts must be finite")
-    return starts, owners
-
-
-def polish_starts(zs, starts, owners=None, c_bounds=(-1.0, 1.0), *, max_iter: int = 200, ftol: float = 1e-10,
-                  jacobian: str = "golub-pereyra"):
-    """Run the compiled projected LM to convergence from every start, no strategy around it.
-
-    zs: one series or a list of P series; starts (Q, N) means in [0, 1] (clipped);
-    owners (Q,) the index of the series each start belongs to (omit for one series).
-    Returns a dict of arrays: tau (Q, N), c (Q, N), residual_norm (Q,) (= sqrt(2 cost)
-    as the kernels compute it), n_iter (Q,), status (Q,) (`actiondecomp.lm.STATUS_MESSAGES`).
-    Each start's result depends on its start and its series only. Used to map a series'
-    local minima (benchmarks/build_bank.py).
-    """
-    _kernels = _compiled_kernels()
-    series, _ = check_series(zs)
-    starts, owners = _owned_starts(series, starts, owners)
-    Q, N = starts.shape
-    lo, hi, kaufman = _local_inputs(N, c_bounds, jacobian)
-    Z, Ts, sigmas = _pack(series, N)
-    tau, c = np.zeros((Q, N)), np.zeros((Q, N))
-    cost, iters, status = np.zeros(Q), np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.int64)
-    if Q:
-        _kernels.polish_owned(Z, Ts, sigmas, lo, hi, owners, starts, kaufman, int(max_iter),
-                              float(ftol), tau, c, cost, iters, status)
-    return {"tau": tau, "c": c, "residual_norm": np.sqrt(2.0 * cost), "n_iter": iters, "status": status}
-
-
-def linear_residuals(zs, taus, owners=None, c_bounds=(-1.0, 1.0)) -> np.ndarray:
-    """Residual norms (Q,) of the bounded linear fit at fixed means taus (Q, N), row q on series owners[q]."""
-    _kernels = _compiled_kernels()
-    series, _ = check_series(zs)
-    taus, owners = _owned_starts(series, taus, owners)
-    Q, N = taus.shape
-    lo, hi, _ = _local_inputs(N, c_bounds, "golub-pereyra")
-    Z, Ts, sigmas = _pack(series, N)
-    cost = np.zeros(Q)
-    if Q:
-        _kernels.linear_owned(Z, Ts, sigmas, lo, hi, owners, np.clip(taus, 0.0, 1.0), np.zeros((Q, N)), cost)
-    return np.sqrt(2.0 * cost)
-
-
-def linearise(z, tau, c_bounds=None, jacobian: str = "golub-pereyra"):
-    """The compiled engine's variable-projection step at the means tau, for one series.
-
-    z (T,), tau (N,) in [0, 1]; c_bounds as in `fit_gaussians`. Returns c (N,) the
-    bounded least-squares weights, r (T,) = z - Phi(tau) c and J (T, N) = dr/dtau
-    (Golub-Pereyra or Kaufman), exactly as the kernels' LM sees them; used to
-    cross-check the kernels against the reference numbers.
-    """
-    _kernels = _compiled_kernels()
-    (z,), _ = check_series([z])
-    z = np.array(z, dtype=float)  # a writeable copy: a read-only one (pandas' to_numpy) is another kernel signature
-    tau = np.array(tau, dtype=float)
-    N, T = tau.size, z.size
-    lo, hi, kaufman = _local_inputs(N, c_bounds, jacobian)
-    w = _kernels.make_work(T, N)
-    _kernels.evaluate(z, T, N, gaussian_widths(T, N), tau, lo, hi, kaufman, True, True,
-                       w.phi, w.dphi, w.c, w.free, w.r, w.J, w)
-    return w.c.copy(), w.r.copy(), w.J.T.copy()

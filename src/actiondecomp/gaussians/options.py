@@ -24,13 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FitOptions", "FIT_OPTION_NAMES", "INTEGER_OPTIONS", "AUTO_COUNTS", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "RETRIEVALS", "SEARCHES", "int_argument"]
+__all__ = ["FitOptions", "FIT_OPTION_NAMES", "INTEGER_OPTIONS", "AUTO_COUNTS", "STRATEGIES", "JACOBIANS", "SWAP_PAIRS", "ATLASES", "SEARCHES", "int_argument"]
 
 STRATEGIES = ("multistart", "single")
 JACOBIANS = ("golub-pereyra", "kaufman")
 SWAP_PAIRS = ("adjacent", "all")
 ATLASES = ("none", "jumps")  # the shipped basin atlases (actiondecomp.gaussians._atlas)
-RETRIEVALS = ("none", "jumps")  # the shipped retrieval tables (actiondecomp.gaussians._retrieval)
 
 # The two budgets whose default depends on N: the random starts and the perturbations
 # of a round are fewer where the atlas screen has shipped rows for N (it supplies the
@@ -89,10 +88,10 @@ def _starts(value):
 
 # field -> (minimum) for the integer options
 _INT_MINIMA = {
-    "n_random_starts": 0, "screen_iter": 1, "n_polish": 1, "swap_rounds": 0, "swap_iter": 1, "n_perturb": 0,
-    "perturb_rounds": 0, "perturb_iter": 1, "cohort_rounds": 0, "pool_size": 1, "pool_screen": 1,
-    "pool_screen_iter": 1, "pool_polish": 1, "pool_per_series": 1, "atlas_rows": 0, "atlas_random": 0,
-    "atlas_screen": 1, "atlas_polish": 1, "retrieval_k": 1, "retrieval_polish": 1, "seed": 0, "max_iter": 1,
+    "n_random_starts": 0, "screen_iter": 1, "n_polish": 1, "swap_rounds": 0, "n_perturb": 0,
+    "perturb_rounds": 0, "cohort_rounds": 0, "pool_size": 1, "pool_screen": 1,
+    "pool_screen_iter": 1, "pool_polish": 1, "pool_per_series": 1, "atlas_rows": 0,
+    "atlas_screen": 1, "atlas_polish": 1, "seed": 0, "max_iter": 1,
 }
 
 
@@ -112,29 +111,18 @@ class FitOptions:
         the default atlas holds N = 6), else 398 (`for_n` resolves it).
     screen_iter [3]: LM iterations of every start's screening; n_polish [10]: the
         screened starts that continue to convergence.
-    swap_rounds [3], swap_pairs ["all" | "adjacent"], swap_iter [200]: swap moves.
-    n_perturb [None], perturb_rounds [3], perturb_iter [200]: iterated local search;
-        n_perturb None: 30 where the atlas screen has shipped rows for N, else 40.
+    swap_rounds [3], swap_pairs ["all" | "adjacent"]: swap moves.
+    n_perturb [None], perturb_rounds [3]: iterated local search; n_perturb None: 30
+        where the atlas screen has shipped rows for N, else 40. A swap or perturbation is
+        polished for at most 200 LM iterations (`fit.EXPLORE_ITER`).
     cohort_rounds [2]: cohort passes after pass 1; pool_size [512], pool_screen [64],
         pool_screen_iter [3], pool_polish [4], pool_per_series [1]: their pool.
-    atlas ["jumps" | "none"], atlas_rows [1024], atlas_random [0], atlas_screen [32],
-        atlas_polish [6]: the atlas screen, the last step of pass 1 (skipped when it has
-        no rows): the bounded linear fit at the first `atlas_rows` rows of the shipped
-        atlas (`atlas`, "jumps": best minima of simulated jump series, N = 6 only; rows
-        ordered most covering first) and at `atlas_random` uniform rows; the `atlas_screen` lowest run `pool_screen_iter` LM iterations, the
-        `atlas_polish` best converge, and the lowest replaces the fit only if lower.
-    retrieval ["none" | "jumps"], retrieval_k [8], retrieval_polish [6]: the retrieval
-        screen, after the atlas screen (skipped for "none" and where the table holds no
-        rows: "jumps" holds N = 6): the best means and recorded minima of the
-        `retrieval_k` training series whose shape is nearest the series' own
-        (`actiondecomp.gaussians._retrieval`) each run `pool_screen_iter` LM iterations,
-        the `retrieval_polish` best converge, and the lowest replaces the fit only if
-        lower. Off by default (a default changes every result of a study, and its
-        calibration is rerun with it): on the reference bank "jumps" lifts the share
-        within 1% of the best-known optimum from 83.1% to 88.0% for about 18% more CPU
-        (docs/benchmarks.md, "Start strategy"); on 200 calibration cohorts every rate of
-        the class tests stays inside the default's interval (docs/benchmarks.md,
-        "Calibration with the retrieval screen").
+    atlas ["jumps" | "none"], atlas_rows [1024], atlas_screen [32], atlas_polish [6]:
+        the atlas screen, the last step of pass 1 (skipped when it has no rows): the
+        bounded linear fit at the first `atlas_rows` rows of the shipped atlas (`atlas`,
+        "jumps": best minima of simulated jump series, N = 6 only; rows ordered most
+        covering first); the `atlas_screen` lowest run `pool_screen_iter` LM iterations,
+        the `atlas_polish` best converge, and the lowest replaces the fit only if lower.
     starts [None]: starting means (S, N) in [0, 1] (others are refused) instead of the
         deterministic `default_starts`; stored as a tuple of tuples.
     seed [0]: seed of the random starts and perturbations.
@@ -152,10 +140,8 @@ class FitOptions:
     n_polish: int = 10
     swap_rounds: int = 3
     swap_pairs: str = "all"
-    swap_iter: int = 200
     n_perturb: int | None = None
     perturb_rounds: int = 3
-    perturb_iter: int = 200
     cohort_rounds: int = 2
     pool_size: int = 512
     pool_screen: int = 64
@@ -164,12 +150,8 @@ class FitOptions:
     pool_per_series: int = 1
     atlas: str = "jumps"
     atlas_rows: int = 1024
-    atlas_random: int = 0
     atlas_screen: int = 32
     atlas_polish: int = 6
-    retrieval: str = "none"
-    retrieval_k: int = 8
-    retrieval_polish: int = 6
     starts: tuple | None = None
     seed: int = 0
     max_iter: int = 200
@@ -185,7 +167,6 @@ class FitOptions:
         put("swap_pairs", _choice("swap_pairs", self.swap_pairs, SWAP_PAIRS))
         put("jacobian", _choice("jacobian", self.jacobian, JACOBIANS))
         put("atlas", _choice("atlas", self.atlas, ATLASES))
-        put("retrieval", _choice("retrieval", self.retrieval, RETRIEVALS))
         for name, minimum in _INT_MINIMA.items():
             if name in AUTO_COUNTS and getattr(self, name) is None:
                 continue
