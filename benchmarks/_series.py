@@ -18,8 +18,8 @@ BANK_SEEDS = (7, 20240611)  # the reference bank's and the study's simulator see
 
 def training_series(seed: int) -> tuple[list[np.ndarray], np.ndarray]:
     """z_1..z_3 of every trial of `simulate_cohort(seed=seed)`, trial by trial, and the
-    component index (0, 1, 2) of each: the training series of the shipped atlas and
-    retrieval table (benchmarks/build_atlas.py, build_retrieval.py). A seed of the
+    component index (0, 1, 2) of each: the training series of the shipped atlas
+    (benchmarks/build_atlas.py). A seed of the
     reference bank or the study is refused."""
     if seed in BANK_SEEDS:
         raise ValueError(f"seeds: {seed} is a seed of the reference bank or the study")

@@ -52,14 +52,12 @@ def parse_seeds(text: str) -> list[int]:
 
 def searches() -> dict[str, dict]:
     """The searches compared: the study's, the library's "light" one (``atlas_light``),
-    a heavier light candidate with one swap round (``atlas_swap``), and the default with
-    the retrieval screen (``retrieval``)."""
+    and a heavier light candidate with one swap round (``atlas_swap``)."""
     from _series import EARLIER_DEFAULT
     from actiondecomp.gaussians.options import SEARCHES
     return {
         "study": SEARCHES["study"],
         "default": {},  # the library default (what "study" runs with the default config)
-        "retrieval": {"retrieval": "jumps"},  # the default with the retrieval screen (FitOptions.retrieval)
         # the library default before the atlas screen (the "study" of the stored files of 4bfa940)
         "earlier_study": EARLIER_DEFAULT,
         "atlas_light": SEARCHES["light"],

@@ -6,7 +6,7 @@ the atlas screen, random-start screening and polishes (swap_rounds = n_perturb =
 cohort_rounds = 0), + swaps,
 + perturbation rounds (= pass 1), + cohort passes (= the default), with the LM
 iterations each adds (`STFit.n_iter`); and the cost of one bounded linear fit at fixed
-means (`linear_residuals`, what a pool or atlas screen runs per row). Writes
+means (`_local.linear_residuals`, what a pool or atlas screen runs per row). Writes
 benchmarks/results/search_profile.md, headed by the commit and the command.
 
     NUMBA_NUM_THREADS=1 nice -n 10 python benchmarks/bench_search_profile.py [--options '{...}']
@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import actiondecomp as ad  # noqa: E402
-from actiondecomp.gaussians import linear_residuals  # noqa: E402
+from _local import linear_residuals  # noqa: E402
 from _provenance import results_header  # noqa: E402
 from bank import Bank  # noqa: E402
 

@@ -13,10 +13,7 @@ groups z_i of one action):
 all in one run, so the rows are comparable (the machine is shared: the load average is
 printed). The frontier (share within 1% against ms per series) is also written to
 benchmarks/results/start_strategy_frontier.csv and drawn from it to start_strategy_frontier.png.
-The retrieval screen (`retrieval`: "jumps", off by default) is measured on top of the
-default, at 8, 16 and 32 neighbours and without the perturbation rounds.
-Then, for the default, the default with the retrieval screen and the previous default
-(400 starts, 40 perturbations, no atlas):
+Then, for the default and the previous default (400 starts, 40 perturbations, no atlas):
 seed 0 against seed 1 (same c within 0.05) in the unambiguous series (no near-tie
 within 1%); the ambiguity flag's recall of the bank's near-ties and its false-flag rate;
 every series fitted alone (one call each) against the bank as a cohort;
@@ -54,8 +51,6 @@ ATLAS = {"atlas": "jumps", "atlas_screen": 32, "atlas_polish": 6}
 NEW = {}  # the library's default: 100 random starts, 30 perturbations, atlas screen 32/6
 NEW_LABEL = "**default**: 100 starts, 30 perturbations x 3 rounds, atlas 32/6, 2 cohort passes"
 PREV_LABEL = "previous default: 400 starts, 40 perturbations x 3 rounds, no atlas, 2 cohort passes"
-RETR = {"retrieval": "jumps"}  # the retrieval screen at its defaults: 8 neighbours, 6 polished
-RETR_LABEL = "default + retrieval screen: 8 nearest training series' minima, 6 polished"
 STRATEGIES = [
     ("single start j/(N+1) (the paper's varpro.m setup)", {"strategy": "single"}),
     ("library default before the perturbations: 12 starts x 8 iterations, 3 polished, adjacent swaps",
@@ -76,10 +71,6 @@ STRATEGIES = [
     ("default with 150 random starts", {"n_random_starts": 150}),
     ("pass 1 of the default alone (cohort_rounds=0)", {"cohort_rounds": 0}),
     (NEW_LABEL, NEW),
-    (RETR_LABEL, RETR),
-    ("default + retrieval, 16 nearest", {**RETR, "retrieval_k": 16}),
-    ("default + retrieval, 32 nearest", {**RETR, "retrieval_k": 32}),
-    ("default + retrieval, no perturbation rounds", {**RETR, "n_perturb": 0}),
 ]
 
 
@@ -128,6 +119,8 @@ def frontier_figure(csv_path, path):
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for r in rows:
         ms, share = float(r["ms_per_series"]), float(r["within_1pct"]) * 100
+        # "retrieval": rows of runs that measured the retrieval screen, since removed
+        # (docs/benchmarks.md, "Experiments not kept"), as the stored csv holds them
         style = {"default": ("k", "s"), "atlas": ("C3", "o"), "other": ("C0", "^"), "scipy": ("C2", "x"),
                  "retrieval": ("C1", "D")}[r["kind"]]
         ax.plot(ms, share, marker=style[1], color=style[0], ls="none", ms=7)
@@ -193,20 +186,18 @@ def main():
         r, c, w1, w5, dc = score(bank, fits)
         rec, false = flags(bank, fits)
         results[label] = (fits, w1, ms)
-        kind = "default" if kw in (NEW, FAST, PREV) else "other" if kw.get("atlas") == "none" else \
-            "retrieval" if kw.get("retrieval") else "atlas"
+        kind = "default" if kw in (NEW, FAST, PREV) else "other" if kw.get("atlas") == "none" else "atlas"
         points.append((label, ms, w1.mean(), kind))
         per = " / ".join(f"{w1[bank.groups == x].mean():.0%}" for x in groups)
         lines.append(f"| {k + 1} | {label} | {w1.mean():.1%} | {per} | {w1[real].mean():.1%} | {w5.mean():.1%} | "
                      f"{np.mean(dc[~bank.tie_5] < 0.05):.1%} | {rec:.1%} / {false:.1%} | {ms:.1f} |")
         print(lines[-1], flush=True)
-    lines += ["", f"Previous default = `{PREV}`; FAST = `{FAST}`; ATLAS = `{ATLAS}`; retrieval = `{RETR}` "
-                  "(benchmarks/results/retrieval.md: the table's training series).", "",
+    lines += ["", f"Previous default = `{PREV}`; FAST = `{FAST}`; ATLAS = `{ATLAS}`.", "",
               "| strategy | seed 0 vs seed 1: same c, unambiguous series (n = "
               f"{np.sum(~bank.tie_1)}) / all | seed 1 within 1% | alone (one call per series): within 1% / real / "
               "ms per series | in the cohort: within 1% / real | cohort never worse than alone |",
               "|---|---|---|---|---|---|"]
-    for label, kw in ((PREV_LABEL, PREV), (NEW_LABEL, NEW), (RETR_LABEL, RETR)):
+    for label, kw in ((PREV_LABEL, PREV), (NEW_LABEL, NEW)):
         fits0, w1, ms_c = results[label]
         fits1 = ad.fit_gaussians(zs, groups=g, seed=1, **kw)
         s_unamb, s_all = seed_agreement(bank, fits0, fits1)
@@ -261,7 +252,7 @@ def main():
     if not args.skip_cohort:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
         b = ad.simulate_cohort(seed=20240611)
-        for label, kw in (("previous default", PREV), ("default", NEW), ("default + retrieval", RETR)):
+        for label, kw in (("previous default", PREV), ("default", NEW)):
             t = time.perf_counter()
             decs = ad.decompose_many(b.angles, fit=kw)
             wall = time.perf_counter() - t

@@ -11,7 +11,7 @@ Series (N = 6 fixed-width Gaussians, c in [-1, 1], default preprocessing of `dec
   c_j ~ U(-0.9, 0.9), white noise of SD 0.003 max|z|; the generating tau, c are stored.
 
 Search per series (far heavier than the library's default; every polish is the library's
-LM to convergence, `actiondecomp.gaussians.polish_starts`, max_iter 300, ftol 1e-12):
+LM to convergence, `benchmarks/_local.polish_starts`, max_iter 300, ftol 1e-12):
 1. 16,000 uniform random starts run 3 LM iterations each, the 150 best polished; plus
    1,000 further uniform random starts polished;
 2. repeated until no series improves (relative 1e-9) or 8 rounds: (a) around each series'
@@ -40,9 +40,8 @@ import numpy as np
 import pandas as pd
 
 import actiondecomp as ad
-from actiondecomp.gaussians import polish_starts
-
 sys.path.insert(0, str(Path(__file__).parent))
+from _local import polish_starts  # noqa: E402
 from _provenance import results_header  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]

@@ -2,7 +2,7 @@
 
 Reference cohorts: z_1..z_3 of every trial of `ad.simulate_cohort(seed=s)` for s in
 --seeds (default 8001..8004, 4 x 343 trials, 148 participants; seeds no study, the
-reference bank, the atlas, the retrieval table or the calibration's first 1,000 cohorts
+reference bank, the atlas, the retrieval table of earlier versions or the calibration's first 1,000 cohorts
 use), pooled per component. The real recordings of tests/data/real are not used: they
 are the held-out evaluation of benchmarks/bench_estimators.py.
 

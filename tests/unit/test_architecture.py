@@ -12,7 +12,14 @@
     and has no module of its own);
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
-    should import it instead.
+    should import it instead;
+(g) no jitted (numba) function takes more than MAX_JIT_ARGUMENTS arguments: the
+    compiled kernels pass records (namedtuples), not long positional lists;
+(h) every module of the library is reached from what users run: ``import
+    actiondecomp`` (its lazy names included), the workflow (Snakefile, rules,
+    scripts), the command-line entry points and ``python -m`` commands of the
+    Makefile; a module only tests or benchmarks import belongs in benchmarks/ (or
+    nowhere).
 """
 
 from __future__ import annotations
@@ -359,3 +366,129 @@ def test_every_constant_has_one_home():
     twice = constants_defined_twice({n: src for n, (src, _) in _library_sources().items()})
     assert not twice, "constants defined in several modules: " + "; ".join(
         f"{k} in {', '.join(v)}" for k, v in sorted(twice.items()))
+
+
+# ------------------------------------------------------------------ (g) jitted arguments
+MAX_JIT_ARGUMENTS = 12
+JIT_DECORATORS = ("njit", "jit")
+
+
+def _is_jit(decorator: ast.expr) -> bool:
+    node = decorator.func if isinstance(decorator, ast.Call) else decorator
+    name = node.attr if isinstance(node, ast.Attribute) else getattr(node, "id", "")
+    return name in JIT_DECORATORS
+
+
+def jitted_arguments(source: str) -> dict[str, int]:
+    """{name: argument count} of every function of `source` decorated with numba's njit/jit."""
+    out = {}
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and any(map(_is_jit, node.decorator_list)):
+            a = node.args
+            out[node.name] = (len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + (a.vararg is not None)
+                              + (a.kwarg is not None))
+    return out
+
+
+def test_the_jitted_argument_check_can_fail():
+    wide = ", ".join(f"a{i}" for i in range(13))
+    src = (f"from numba import njit\nimport numba\n@njit(cache=True)\ndef wide({wide}):\n    pass\n"
+           "@numba.njit\ndef narrow(x, y):\n    pass\ndef plain(*a, **k):\n    pass\n")
+    assert jitted_arguments(src) == {"wide": 13, "narrow": 2}
+
+
+def test_no_jitted_function_takes_more_than_twelve_arguments():
+    counts = {f"{name}.{f}": n for name, path in library_modules().items()
+              for f, n in jitted_arguments(path.read_text(encoding="utf-8")).items()}
+    assert f"{PACKAGE}.gaussians._kernels._rows" in counts, "the check does not see the kernels"
+    wide = {k: n for k, n in counts.items() if n > MAX_JIT_ARGUMENTS}
+    assert not wide, f"jitted functions with more than {MAX_JIT_ARGUMENTS} arguments (pass a record): " + ", ".join(
+        f"{k} ({n})" for k, n in sorted(wide.items()))
+
+
+# ------------------------------------------------------------------ (h) modules users reach
+# What users run, besides ``import actiondecomp``: files that name library modules
+USER_ENTRY_FILES = ("Snakefile", "Makefile", "pyproject.toml", "workflow/rules/*.smk", "workflow/scripts/**/*.py")
+# Modules only a benchmark needs, with the benchmark: each stays listed only while that is
+# true (the check fails once one is reached from what users run, or is gone)
+BENCHMARK_ONLY = {
+    f"{PACKAGE}.realism": "benchmarks/realism_check.py (the simulated cohort beside real jumps, docs/figures/realism*.png)",
+}
+_MODULE_NAME = re.compile(r"\b(" + PACKAGE + r"(?:\.\w+)*)")
+_FROM_IMPORT = re.compile(r"from\s+(" + PACKAGE + r"[\w.]*)\s+import\s+\(?([\w\s,]+)")
+
+
+def lazy_imports(sources: dict[str, tuple[str, bool]], modules) -> dict[str, set[str]]:
+    """{package: submodules its lazy-name table names}: a package ``__init__``'s dict of
+    name -> submodule (`actiondecomp._lazy.lazy_names`) imports each on first use."""
+    out = {}
+    for name, (source, is_package) in sources.items():
+        if not is_package:
+            continue
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Dict) and node.values and all(
+                    isinstance(v, ast.Constant) and isinstance(v.value, str) for v in node.values):
+                out.setdefault(name, set()).update(
+                    f"{name}.{v.value}" for v in node.values if f"{name}.{v.value}" in modules)
+    return out
+
+
+def named_modules(text: str, modules) -> set[str]:
+    """The library modules a file outside the library names (imports, ``python -m``, entry
+    points): every dotted name cut to its longest module, and ``from pkg import sub``."""
+    out = set()
+    for m in _FROM_IMPORT.finditer(text):
+        out.update(f"{m.group(1)}.{n}" for n in re.split(r"[\s,]+", m.group(2)) if f"{m.group(1)}.{n}" in modules)
+    for m in _MODULE_NAME.finditer(text):
+        name = m.group(1)
+        while name and name not in modules:
+            name = name.rpartition(".")[0]
+        if name:
+            out.add(name)
+    return out
+
+
+def unreached_modules(graph: dict[str, set[str]], roots) -> set[str]:
+    """The modules of graph ({module: modules it imports}) not reached from roots, where a
+    module reaches what it imports, its parent packages, and its package's ``__main__``
+    (``python -m`` runs it)."""
+    seen, todo = set(), list(roots)
+    while todo:
+        m = todo.pop()
+        if m in seen or m not in graph:
+            continue
+        seen.add(m)
+        parts = m.split(".")
+        todo += [".".join(parts[:i]) for i in range(1, len(parts))]
+        todo += [*graph[m], f"{m}.__main__"]
+    return set(graph) - seen
+
+
+def test_the_reach_check_can_fail():
+    graph = {"p": {"p.a"}, "p.a": {"p.b"}, "p.b": set(), "p.c": {"p.d"}, "p.d": set(), "p.e": set(),
+             "p.e.__main__": set()}
+    assert unreached_modules(graph, ["p", "p.e"]) == {"p.c", "p.d"}
+    modules = {"p", "p.a", "p.b"}
+    assert lazy_imports({"p": ("_LAZY = {'f': 'a', 'g': 'zz'}", True)}, modules) == {"p": {"p.a"}}
+    text = "from actiondecomp.gaussians import fit\npython -m actiondecomp.gaussians.warmup --x"
+    mods = {PACKAGE, f"{PACKAGE}.gaussians", f"{PACKAGE}.gaussians.fit", f"{PACKAGE}.gaussians.warmup"}
+    assert named_modules(text, mods) == {f"{PACKAGE}.gaussians", f"{PACKAGE}.gaussians.fit",
+                                         f"{PACKAGE}.gaussians.warmup"}
+
+
+def test_every_module_is_reached_from_what_users_run():
+    modules = library_modules()
+    graph = import_graph()
+    for package, subs in lazy_imports(_library_sources(), modules).items():
+        graph[package] |= subs
+    roots = {PACKAGE}
+    files = [f for pattern in USER_ENTRY_FILES for f in REPO.glob(pattern)]
+    assert any(f.parent.name == "scripts" for f in files), "the check does not see the workflow's scripts"
+    for f in files:
+        roots |= named_modules(f.read_text(encoding="utf-8"), modules)
+    unreached = unreached_modules(graph, roots)
+    stale = sorted(set(BENCHMARK_ONLY) - unreached)
+    assert not stale, "BENCHMARK_ONLY lists modules users now reach (or that are gone): " + ", ".join(stale)
+    bad = sorted(unreached - set(BENCHMARK_ONLY))
+    assert not bad, ("modules only tests or benchmarks import (move them to benchmarks/ or remove them): "
+                     + ", ".join(bad))
