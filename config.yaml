@@ -36,9 +36,7 @@ decomposition:
   # random starts, all-pair swaps, iterated local search, two cohort passes: within 1%
   # of the best-known optimum in ~83% of the reference bank's series,
   # benchmarks/results/start_strategy.md); the alternative-models comparison refits
-  # every N with these options too. {retrieval: jumps} adds the retrieval screen (the
-  # minima of the shipped training series shaped most like each series): ~88% of the
-  # bank within 1% for ~18% more CPU (docs/method.md).
+  # every N with these options too.
   fit: {}
   # ~1 s of process start per job, so trials are batched; 343 trials fit one job.
   batch_size: 400
