@@ -6,13 +6,14 @@ numba compiles `actiondecomp.gaussians._kernels` on first use and caches the
 machine code beside the module (``src/actiondecomp/gaussians/__pycache__``, or
 numba's own cache folder when that is not writable, or ``NUMBA_CACHE_DIR``);
 every later process, workflow jobs included, loads it from there in well under
-a second. This module runs one tiny fit through every kind of row loop the
-library's fits use (pass 1, a cohort pass, a pass from previous fits, the bare
-local solver, the linear fits: all one compiled function, `_kernels._rows`), so
-that the compilation happens at set-up (``make``) with a one-line message instead
-of inside the first fit or the first workflow job.
-Warm, it only loads the cache. The kernels' signatures do not depend on N, T,
-the options or the data, so these fits cover every later call.
+a second. This module runs tiny fits through every kind of row loop the
+library's fits use (pass 1, a cohort pass, a pass from previous fits and its
+linear fits: all one compiled function, `_kernels._rows`), so that the
+compilation happens at set-up (``make``) with a one-line message instead of
+inside the first fit or the first workflow job.
+Warm, it only loads the cache. The kernel's signature does not depend on N, T,
+the options or the data (its arguments are records of fixed field types), so
+these fits cover every later call.
 
 A fit that finds the cache cold compiles the kernels itself, under a lock file
 beside the cache (`actiondecomp.gaussians._cache`): processes that start cold together (a
@@ -29,7 +30,7 @@ from ._cache import EXPECTED_SECONDS, cache_is_warm, compile_once
 
 
 def compile_kernels() -> float:
-    """Run one tiny fit through each kind of row loop; returns the seconds it took."""
+    """Run tiny fits through each kind of row loop; returns the seconds they took."""
     from .fit import run_every_kernel
 
     t0 = time.perf_counter()
