@@ -139,10 +139,10 @@ def test_draft_semantics_alone_let_the_float_and_the_newline_through(schema):
     assert plain.is_valid({"decomposition": {"n_gaussians": 6.0}, "dataset": "jump\n"})
 
 
-def test_fit_keys_that_belong_under_decomposition_are_named_before_the_schema():
+def test_fit_keys_that_belong_under_decomposition_are_named_where_they_belong():
+    # FitOptions alone would call them unknown keys
     with pytest.raises(ValueError, match=r"^config sweep.fit: fit options \['c_bounds', 'units'\] belong under"):
-        pipeline.check_fit_sections({"sweep": {"fit": {"units": "degrees", "c_bounds": [-2, 2]}}})
-    pipeline.check_fit_sections({"sweep": "not a mapping"})  # left to the schema's message
+        pipeline.check_fit_section({"units": "degrees", "c_bounds": [-2, 2]}, "sweep.fit")
 
 
 def test_cli_strings_follow_the_fit_block_through_its_reference(schema):

@@ -33,8 +33,9 @@ def test_files_resolved_against_the_manifest_folder(tmp_path):
     (tmp_path / "sub").mkdir()
     m = _write(tmp_path / "sub", HEADER + f"t1,P1,adult_male,a.csv\nt2,P1,adult_male,{tmp_path}/b.csv\n")
     assert manifest_files(m) == [str(tmp_path / "sub" / "a.csv"), str(tmp_path / "b.csv")]
-    assert pipeline.n_trials({"source": "manifest", "manifest": str(m)}, {}) == 2
-    assert pipeline.populations_with_trials({"source": "manifest", "manifest": str(m)}, {}) == {"adult_male"}
+    trials = pipeline.study_trials({"source": "manifest", "manifest": str(m)}, {})
+    assert trials.n_trials == 2 and set(trials.populations) == {"adult_male"}
+    assert list(trials.captures) == manifest_files(m)
 
 
 @pytest.mark.parametrize("text, problem", [
@@ -51,7 +52,7 @@ def test_importer_and_pipeline_refuse_the_same_manifests(tmp_path, text, problem
     with pytest.raises(TrialImportError):
         import_manifest(m)
     with pytest.raises(ValueError) as err:
-        pipeline.n_trials({"source": "manifest", "manifest": str(m)}, {})
+        pipeline.study_trials({"source": "manifest", "manifest": str(m)}, {})
     assert problem in str(err.value) and str(err.value).endswith("(config ingest.manifest)")
 
 
@@ -69,12 +70,11 @@ def test_every_manifest_read_goes_through_read_manifest(tmp_path, monkeypatch):
 
     monkeypatch.setattr(pd, "read_csv", spy)
     ingest = {"source": "manifest", "manifest": str(m)}
-    pipeline.n_trials(ingest, {})
-    pipeline.populations_with_trials(ingest, {})
+    pipeline.study_trials(ingest, {})  # the workflow's one read at parse time
     manifest_files(m)
     with pytest.raises(TrialImportError):  # the capture file itself is not a usable trial
         import_manifest(m)
-    assert callers == ["read_manifest"] * 4
+    assert callers == ["read_manifest"] * 3
 
 
 def _captures(tmp_path, jumps, n=3):
@@ -119,7 +119,7 @@ def test_utf16_manifest_is_read_by_importer_and_workflow(tmp_path, jumps):
     m = tmp_path / "m.csv"
     m.write_bytes(pd.DataFrame(rows).assign(segment="false").to_csv(index=False).encode("utf-16"))
     assert list(read_manifest(m)["trial_id"]) == ["t0", "t1"]
-    assert pipeline.n_trials({"source": "manifest", "manifest": str(m)}, {}) == 2
+    assert pipeline.study_trials({"source": "manifest", "manifest": str(m)}, {}).n_trials == 2
     assert len(import_manifest(m)) == 2
 
 

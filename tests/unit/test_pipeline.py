@@ -52,14 +52,14 @@ def test_atomic_path_leaves_nothing_on_failure(tmp_path):
 
 
 def test_trial_counts_known_at_parse_time(tmp_path):
-    assert ws.n_trials({"source": "simulate"}, {}) == 343
-    assert ws.n_trials({"source": "simulate"}, {"design": {"dcd_child": [2, 5]}}) == 5
+    assert ws.study_trials({"source": "simulate"}, {}).n_trials == 343
+    assert ws.study_trials({"source": "simulate"}, {"design": {"dcd_child": [2, 5]}}).n_trials == 5
     m = tmp_path / "m.csv"
     m.write_text("trial_id,participant,population,path\nt1,P1,adult_male,a.csv\nt2,P1,adult_male,b.csv\n")
-    assert ws.n_trials({"source": "manifest", "manifest": str(m)}, {}) == 2
+    assert ws.study_trials({"source": "manifest", "manifest": str(m)}, {}).n_trials == 2
     assert manifest_files(m) == [str(tmp_path / "a.csv"), str(tmp_path / "b.csv")]
     with pytest.raises(ValueError, match="manifest does not exist"):
-        ws.n_trials({"source": "manifest", "manifest": str(tmp_path / "none.csv")}, {})
+        ws.study_trials({"source": "manifest", "manifest": str(tmp_path / "none.csv")}, {})
 
 
 @pytest.mark.skipif(shutil.which("git") is None, reason="git not installed")
@@ -351,7 +351,7 @@ def test_a_ctrl_c_held_back_still_interrupts_after_the_block():
     (lambda: ws.write_json({"r2": float("nan")}, "p.json"), "p.json: Out of range float values"),
     (lambda: ws.file_hashes(["nowhere.csv"]), "nowhere.csv: no such file to hash"),
     (lambda: ws.provenance(["dataset"], "abc"), "config must be a mapping, got list"),
-    (lambda: ws.n_trials({"source": "ftp"}, {}), "config ingest.source: must be 'simulate' or 'manifest'"),
+    (lambda: ws.study_trials({"source": "ftp"}, {}), "config ingest.source: must be 'simulate' or 'manifest'"),
 ], ids=["batch 0", "float count", "negative count", "stop < start", "threads 0", "threads text",
         "csv of a dict", "text of bytes", "empty path", "NaN in JSON", "missing file", "config list",
         "unknown source"])

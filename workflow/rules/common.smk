@@ -1,6 +1,6 @@
-# Helpers and input functions of every rule file. The config is loaded once
-# (schema defaults, then the library's own checks: actiondecomp.pipeline.study),
-# and the names below are read off the typed StudyConfig it returns.
+# Helpers and input functions of every rule file. The config is loaded once (every
+# check and default: actiondecomp.pipeline.study.load_study), and the rules read
+# only the typed StudyConfig it returns (STUDY), never the config itself.
 import os
 from types import SimpleNamespace
 
@@ -33,7 +33,9 @@ K, N = STUDY.k, STUDY.n
 CHUNKS = [f"rows{a}-{b}" for a, b in STUDY.chunks]
 # The grouping of every figure and test, passed whole to their scripts: order
 # (populations in plot order), classes (population -> developmental class) and
-# class_order (classes in order of their first population).
+# class_order (classes in order of their first population). The scripts give the
+# trials their class from it (actiondecomp.pipeline.read_study_table); the import
+# records none of it.
 POPULATIONS = STUDY.populations
 # The pinned environment of the whole project (pyproject.toml carries the same
 # pins); every rule runs the same package, so one environment documents them all.
@@ -209,10 +211,9 @@ def cohort_pass_files(dataset):
 
 
 def manifest_inputs(wildcards):
-    """The manifest and every file it lists, so editing one reruns the import."""
-    from actiondecomp.importer.manifest import manifest_files
-
-    return [STUDY.manifest, *manifest_files(STUDY.manifest)]
+    """The manifest and every file it lists (as load_study read them), so editing one
+    reruns the import."""
+    return [STUDY.manifest, *STUDY.captures]
 
 
 def capture_hashes(wildcards):
@@ -222,15 +223,6 @@ def capture_hashes(wildcards):
     from actiondecomp.importer.manifest import file_sha256
 
     return {p: file_sha256(p) for p in manifest_inputs(wildcards) if os.path.isfile(p)}
-
-
-def importer_options():
-    """ingest.options, with the study's classes of its populations recorded in the
-    bundle (the importer takes any population; the study assigns the classes)."""
-    opts = dict(config["ingest"]["options"])
-    classes = POPULATIONS["classes"]
-    opts["population_class"] = {**classes, **opts.get("population_class", {})}
-    return opts
 
 
 def print_summary(path):
@@ -257,7 +249,7 @@ COMPARE_LINEAR = f"{COMPARE_FITS}/linear.npz"
 
 
 # The comparison's fixed-width N whose fits are the decomposition's (same k and N).
-SHARED_N = N if STUDY.compare["n_components"] == K else None
+SHARED_N = N if STUDY.compare.n_components == K else None
 
 
 def compare_gaussian_jobs():
@@ -266,7 +258,7 @@ def compare_gaussian_jobs():
     for the study's own N with the study's k: the decomposition's fits are reused),
     twice N^3 for the free ones (about what the study's fits take); the largest first,
     each to the cheapest job so far."""
-    orders = STUDY.compare["orders"]
+    orders = STUDY.compare.orders
     fixed, free = set(orders["gaussian_fixed"]), set(orders["gaussian_free"])
 
     def cost(n):

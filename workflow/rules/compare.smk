@@ -8,15 +8,15 @@
 # their files (actiondecomp.models.store). The split: compare_gaussian_jobs in
 # common.smk.
 COMPARE_PARAMS = dict(
-    n_components=STUDY.compare["n_components"],
+    n_components=STUDY.compare.n_components,
     # the study's preprocessing and fixed-width fit, so gaussian_fixed N is the study's model
     preprocessing=STUDY.preprocessing,
     c_bounds=STUDY.c_bounds,
     fit=STUDY.fit,
-    width_bounds=STUDY.compare["width_bounds"],
-    free_width=STUDY.compare["free_width"],
-    fourier_closed=STUDY.compare["fourier_closed"],
-    spline_degree=STUDY.compare["spline_degree"],
+    width_bounds=STUDY.compare.width_bounds,
+    free_width=STUDY.compare.free_width,
+    fourier_closed=STUDY.compare.fourier_closed,
+    spline_degree=STUDY.compare.spline_degree,
     populations=POPULATIONS,
 )
 
@@ -57,7 +57,7 @@ rule compare_linear:
         ENV
     params:
         **COMPARE_PARAMS,
-        orders={m: STUDY.compare["orders"][m] for m in ("fourier", "bspline", "pca")},
+        orders={m: STUDY.compare.orders[m] for m in ("fourier", "bspline", "pca")},
     script:
         "../scripts/compare_fit.py"
 
@@ -98,13 +98,13 @@ rule compare_models:
     conda:
         ENV
     params:
-        orders=STUDY.compare["orders"],
+        orders=STUDY.compare.orders,
         # temporal parameters per component at which the models' ST-1 sets are compared
-        target=STUDY.compare["target"],
-        phase_bins=STUDY.compare["phase_bins"],
-        n_permutations=STUDY.compare["n_permutations"],
-        n_boot=STUDY.compare["n_boot"],
-        seed=STUDY.compare["seed"],
+        target=STUDY.compare.target,
+        phase_bins=STUDY.compare.phase_bins,
+        n_permutations=STUDY.compare.n_permutations,
+        n_boot=STUDY.compare.n_boot,
+        seed=STUDY.compare.seed,
         populations=POPULATIONS,
     script:
         "../scripts/compare_models.py"

@@ -115,10 +115,10 @@ rule st1_densities:
         ENV
     params:
         populations=POPULATIONS,
-        bandwidth=config["kde"]["bandwidth"],
-        grid_points=config["kde"]["grid_points"],
-        boundary=config["kde"]["boundary"],
+        bandwidth=STUDY.kde.bandwidth,
+        grid_points=STUDY.kde.grid_points,
+        boundary=STUDY.kde.boundary,
         subsets=STUDY.test_subsets,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
     script:
         "../scripts/fig7_st1.py"

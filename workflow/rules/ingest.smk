@@ -35,7 +35,9 @@ else:
             ENV
         params:
             manifest=STUDY.manifest,
-            options=importer_options(),
+            # read_trial options (and any population_class of the user's) for every
+            # trial; the study's classes are given at analysis (populations.classes)
+            options=STUDY.import_options,
             inputs_sha256=capture_hashes,
         script:
             "../scripts/import_trials.py"

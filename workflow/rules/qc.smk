@@ -27,7 +27,7 @@ rule qc_page:
         preprocessing=STUDY.preprocessing,
         c_bounds=STUDY.c_bounds,
         fit=STUDY.fit,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
         setting=SETTING,
     script:
         "../scripts/qc_page.py"

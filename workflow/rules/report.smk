@@ -20,8 +20,8 @@ rule provenance:
     conda:
         ENV
     params:
-        # the whole config: provenance reruns on any config change
-        config=config,
+        # the whole config as loaded (defaults filled): provenance reruns on any config change
+        config=STUDY.config,
         # where the git revision is read (not the revision itself: a commit alone
         # must not relabel results made by older code)
         checkout=workflow.basedir,

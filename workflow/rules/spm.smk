@@ -27,7 +27,11 @@ rule spm:
     conda:
         ENV
     params:
-        **config["spm"],
+        alpha=STUDY.spm.alpha,
+        n_points=STUDY.spm.n_points,
+        correction=STUDY.spm.correction,
+        variables=STUDY.spm.variables,
+        min_participants=STUDY.spm.min_participants,
         preprocessing=STUDY.preprocessing,
         populations=POPULATIONS,
     script:

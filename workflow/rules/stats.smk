@@ -23,13 +23,13 @@ rule class_tests:
     conda:
         ENV
     params:
-        parameters=config["tests"]["parameters"],
-        n_boot=config["tests"]["n_boot"],
-        seed=config["tests"]["seed"],
-        lrt=config["tests"]["lrt"],
-        lrt_permutations=config["tests"]["lrt_permutations"],
+        parameters=STUDY.tests.parameters,
+        n_boot=STUDY.tests.n_boot,
+        seed=STUDY.tests.seed,
+        lrt=STUDY.tests.lrt,
+        lrt_permutations=STUDY.tests.lrt_permutations,
         subsets=STUDY.test_subsets,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
         populations=POPULATIONS,
     script:
         "../scripts/class_tests.py"
@@ -53,9 +53,9 @@ rule discrimination:
     conda:
         ENV
     params:
-        n_permutations=config["discrimination"]["n_permutations"],
-        n_boot=config["discrimination"]["n_boot"],
-        seed=config["discrimination"]["seed"],
+        n_permutations=STUDY.discrimination.n_permutations,
+        n_boot=STUDY.discrimination.n_boot,
+        seed=STUDY.discrimination.seed,
         populations=POPULATIONS,
     script:
         "../scripts/discrimination.py"
@@ -81,12 +81,12 @@ rule calibration_batch:
         c_bounds=STUDY.c_bounds,
         fit=STUDY.calibration_fit,
         estimator=STUDY.estimator,
-        parameters=config["tests"]["parameters"],
+        parameters=STUDY.tests.parameters,
         class_order=POPULATIONS["class_order"],
-        lrt=config["tests"]["lrt"],
-        lrt_permutations=config["tests"]["lrt_permutations"],
+        lrt=STUDY.tests.lrt,
+        lrt_permutations=STUDY.tests.lrt_permutations,
         subsets=STUDY.test_subsets,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
     script:
         "../scripts/calibration_batch.py"
 
@@ -113,6 +113,6 @@ rule calibration:
     conda:
         ENV
     params:
-        alpha=config["calibration"]["alpha"],
+        alpha=STUDY.calibration.alpha,
     script:
         "../scripts/calibration.py"

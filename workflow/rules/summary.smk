@@ -30,7 +30,7 @@ rule run_summary:
         ENV
     params:
         populations=POPULATIONS,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
         setting=[K, N],
     script:
         "../scripts/run_summary.py"

@@ -2,10 +2,10 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >-
   Configuration of the actiondecomp workflow (config.yaml). Every key has a
   default here, so an empty config runs the paper's study on the simulated cohort.
-  Checked when the workflow is parsed, before any job runs (workflow/rules/common.smk):
-  by Snakemake's validate() (which fills the defaults), then strictly by
-  actiondecomp.pipeline.check_schema (an integer key refuses 6.0, numbers must be
-  finite, a pattern must match the whole string).
+  Checked when the workflow is parsed, before any job runs, by
+  actiondecomp.pipeline.study.load_study (workflow/rules/common.smk): this schema
+  strictly (an integer key refuses 6.0, numbers must be finite, a pattern must match
+  the whole string), its defaults filled in, then the library's own checks.
 type: object
 additionalProperties: false
 properties:
@@ -41,7 +41,10 @@ properties:
           population_class:
             type: object
             additionalProperties: {type: string, minLength: 1}
-            description: extra population -> developmental class entries for the importer
+            description: >-
+              population -> developmental class entries the importer records in the bundle's dev_class
+              column (besides actiondecomp.conventions.POPULATION_CLASS); the figures and tests group by
+              populations.classes, whatever the bundle records
 
   simulation:
     type: object
@@ -382,39 +385,38 @@ properties:
     additionalProperties: false
     description: >-
       the alternative temporal models on the study's spatial basis (workflow/rules/compare.smk).
-      Keys whose default is another section's value are filled in by workflow/rules/common.smk.
+      Keys whose default is another section's value, or the library's, are filled in by
+      actiondecomp.pipeline.study.load_study.
     properties:
       orders:
         type: object
         default: {}
         additionalProperties: false
-        description: model -> the orders (basis functions per component) it is fitted with
+        description: >-
+          model -> the orders (basis functions per component) it is fitted with, the models in
+          the comparison's table order (actiondecomp.models.MODELS); a model left out is fitted
+          with the library's orders (actiondecomp.models.DEFAULT_ORDERS; pca: 1 .. compare.n_components)
         properties:
           gaussian_fixed:
             type: array
             items: {type: integer, minimum: 1, maximum: 20}
             uniqueItems: true
-            default: [1, 2, 3, 4, 5, 6, 8]
-            description: Gaussians per component, the study's fixed widths
+            description: "Gaussians per component, the study's fixed widths"
           gaussian_free:
             type: array
             items: {type: integer, minimum: 1, maximum: 20}
             uniqueItems: true
-            # N = 6 free widths alone costs ~28 s, so the default stops at 4
-            default: [2, 4]
-            description: Gaussians per component with fitted widths (multistart fits, the slow model)
+            description: "Gaussians per component with fitted widths (multistart fits, the slow model)"
           fourier:
             type: array
             items: {type: integer, minimum: 1}
             uniqueItems: true
-            default: [1, 2, 3, 4, 5, 6, 7, 8, 9]
-            description: harmonics per component
+            description: "harmonics per component"
           bspline:
             type: array
             items: {type: integer, minimum: 1}
             uniqueItems: true
-            default: [4, 5, 6, 7, 8, 10, 12, 14, 16, 18, 20]
-            description: B-spline basis functions per component
+            description: "B-spline basis functions per component"
           pca:
             type: array
             items: {type: integer, minimum: 1, maximum: 6}

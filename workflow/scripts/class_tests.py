@@ -1,14 +1,13 @@
 """Between-class tests of the configured parameters, all trials and unambiguous fits (tests.csv + markdown)."""
 
 from actiondecomp.stats.comparisons import compare_classes, tests_markdown
-from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, write_csv, write_text
 
 
 def main(smk):
     pops = smk.params.populations
     p = smk.params
-    table = apply_populations(read_table(smk.input.table), pops["order"], pops["classes"], where=smk.input.table)
+    table = read_study_table(smk.input.table, pops)
     missing = [c for c in p.parameters if c not in table.columns]
     if missing:
         raise ValueError(f"{smk.input.table}: no column(s) {missing} for config tests.parameters")

@@ -1,13 +1,12 @@
 """Leave-one-participant-out discrimination of developmental class."""
 
 from actiondecomp.stats.discrimination import discriminate
-from actiondecomp.pipeline import read_table, run_script, write_csv
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, write_csv
 
 
 def main(smk):
     pops = smk.params.populations
-    table = apply_populations(read_table(smk.input.table), pops["order"], pops["classes"], where=smk.input.table)
+    table = read_study_table(smk.input.table, pops)
     result = discriminate(table, seed=smk.params.seed, classes=pops["class_order"],
                           n_permutations=smk.params.n_permutations, n_boot=smk.params.n_boot)
     for note in dict.fromkeys(n for n in result["note"] if n):

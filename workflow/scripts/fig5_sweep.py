@@ -1,14 +1,13 @@
 """Fig. 5: trial R^2 against N, the chosen N marked at the decomposition's own fit (table + PNG + SVG)."""
 
 from actiondecomp import figures
-from actiondecomp.pipeline import read_table, run_script, save_figure, write_csv
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, save_figure, write_csv
 
 
 def main(smk):
-    order, classes = smk.params.populations["order"], smk.params.populations["classes"]
-    sweeps = [apply_populations(read_table(p), order, classes, where=p) for p in smk.input.sweeps]
-    study = apply_populations(read_table(smk.input.table), order, classes, where=smk.input.table)
+    pops = smk.params.populations
+    sweeps = [read_study_table(p, pops) for p in smk.input.sweeps]
+    study = read_study_table(smk.input.table, pops)
     summary = figures.r2_vs_n_table(sweeps, smk.params.chosen_n, study)
     write_csv(summary, smk.output.table)
     note = figures.sweep_search_note(smk.params.sweep_fit, smk.params.fit)

@@ -1,13 +1,12 @@
 """Fig. 6: spatial-basis coefficients and explained variance by population."""
 
 from actiondecomp import figures
-from actiondecomp.pipeline import read_table, run_script, save_figure, write_csv
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, save_figure, write_csv
 
 
 def main(smk):
-    order, classes = smk.params.populations["order"], smk.params.populations["classes"]
-    table = apply_populations(read_table(smk.input.table), order, classes, where=smk.input.table)
+    order = smk.params.populations["order"]
+    table = read_study_table(smk.input.table, smk.params.populations)
     summary = figures.spatial_basis_table(table, order)
     write_csv(summary, smk.output.table)
     save_figure(figures.plot_spatial_basis(summary), smk.output.png, smk.output.svg, rc=figures.rc_params())

@@ -3,14 +3,13 @@
 from actiondecomp import figures
 from actiondecomp.bundle import read_trials_table
 from actiondecomp.stats.kde import default_st1_parameters, subset_densities
-from actiondecomp.pipeline import read_table, run_script, save_figure, write_csv, write_text
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, save_figure, write_csv, write_text
 
 
 def main(smk):
     pops = smk.params.populations
-    order, classes, class_order = pops["order"], pops["classes"], pops["class_order"]
-    table = apply_populations(read_table(smk.input.table), order, classes, where=smk.input.table)
+    class_order = pops["class_order"]
+    table = read_study_table(smk.input.table, pops)
     n_frames = read_trials_table(smk.input.bundle).set_index("trial_id")["n_frames"]
     gaussians = figures.st1_gaussians_table(table, n_frames, class_order)
     threshold = smk.params.ambiguity_threshold

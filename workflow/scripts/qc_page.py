@@ -1,8 +1,7 @@
 """The quality-control page: one panel per trial (cut, reconstruction, ST-1 fit), opening full size on a click."""
 
 from actiondecomp.bundle import read_bundle
-from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, write_csv, write_text
 from actiondecomp.preprocessing import Preprocessing
 from actiondecomp.qc import alternative_fits, least_squares_fits, qc_page, source_knees
 
@@ -10,7 +9,7 @@ from actiondecomp.qc import alternative_fits, least_squares_fits, qc_page, sourc
 def main(smk):
     p, pops = smk.params, smk.params.populations
     bundle = read_bundle(smk.input.bundle, truth=False)
-    table = apply_populations(read_table(smk.input.table), pops["order"], pops["classes"], where=smk.input.table)
+    table = read_study_table(smk.input.table, pops)
     prep = Preprocessing.from_dict(p.preprocessing)
     alternatives = alternative_fits(bundle.trials, bundle.angles, table, preprocessing=prep, c_bounds=p.c_bounds,
                                     ambiguity_threshold=p.ambiguity_threshold, fit=p.fit)

@@ -3,8 +3,7 @@
 
 from actiondecomp.bundle import read_bundle
 from actiondecomp.jumps import jump_types
-from actiondecomp.pipeline import run_script, write_csv, write_text
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import run_script, study_rows, write_csv, write_text
 from actiondecomp.preprocessing import Preprocessing
 from actiondecomp.stats.spm import spm_analysis
 from actiondecomp.stats.spm_report import spm_markdown
@@ -14,7 +13,7 @@ def main(smk):
     p, pops = smk.params, smk.params.populations
     bundle = read_bundle(smk.input.bundle, truth=False)
     rows = bundle.trials.assign(bundle_row=range(len(bundle)))
-    trials = apply_populations(rows, pops["order"], pops["classes"], where=smk.input.bundle)
+    trials = study_rows(rows, pops, smk.input.bundle)
     result = spm_analysis(trials, [bundle.angles[i] for i in trials["bundle_row"]], pops["class_order"],
                           n_points=p.n_points, alpha=p.alpha, correction=p.correction, variables=p.variables,
                           preprocessing=Preprocessing.from_dict(p.preprocessing),

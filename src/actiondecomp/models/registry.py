@@ -15,7 +15,8 @@ MODELS: tuple[str, ...] = tuple(REGISTRY)
 MODEL_LABELS = {name: spec.label for name, spec in REGISTRY.items()}
 ORDER_SYMBOL = {name: spec.order_symbol for name, spec in REGISTRY.items()}
 
-# Default orders per model: the same as the workflow's (workflow/rules/compare.smk).
+# Default orders per model (pca: 1 .. n_components), also the workflow's: its config's
+# compare.orders fills a model it leaves out from here (actiondecomp.pipeline.study).
 DEFAULT_ORDERS: dict[str, tuple[int, ...]] = {
     "gaussian_fixed": (1, 2, 3, 4, 5, 6, 8),
     # the slow model (multistart nonlinear fits): N = 4 matches the paper's budget of

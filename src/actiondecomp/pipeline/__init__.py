@@ -10,14 +10,15 @@ calls.  Science modules never import this package.
                 read_table, save_figure
     runner      run_script, set_threads, error_line, system_error_line
     chunks      chunk_ranges, chunk_label
-    config      check_fit_sections, check_fit_section, check_schema, check_config (the config,
-                strictly, before any job), coerce_cli_strings, readable_validation_error,
-                trial counts, simulation_settings
+    study       load_study, StudyConfig: the config loaded once (every check and default, in
+                one order), as the typed records the rules read
+    config      the steps load_study runs: coerce_cli_strings, check_schema, study_trials,
+                check_config (check_fit_section, check_names), readable_validation_error
     configfile  read_config_file, read_config_files, ignored_empty_mappings: config files read
                 strictly (duplicate keys, YAML bombs, folders, binary files) before their values
-    study       load_study, StudyConfig: the config loaded once, as the rules read it
     provenance  file_hashes, bundle_inputs, git_revision, git_dirty, package_versions, provenance
-    trials      check_trials, read_chunk
+    trials      check_trials, read_chunk, study_rows, read_study_table (a table's trials with
+                the study's classes)
 
 Seeds of calibration batches: `actiondecomp.seeds`.
 Population filtering: `actiondecomp.populations`.
@@ -32,15 +33,12 @@ _LAZY = {
     "FIT_SECTIONS": "config",
     "check_config": "config",
     "check_fit_section": "config",
-    "check_fit_sections": "config",
     "check_schema": "config",
     "coerce_cli_strings": "config",
-    "n_simulated_trials": "config",
-    "n_trials": "config",
-    "populations_with_trials": "config",
     "readable_validation_error": "config",
-    "simulation_settings": "config",
     "strict_validator": "config",
+    "StudyTrials": "config",
+    "study_trials": "config",
     "FIGURE_METADATA": "io",
     "FIGURE_RC": "io",
     "FLOAT_FORMAT": "io",
@@ -66,6 +64,8 @@ _LAZY = {
     "system_error_line": "runner",
     "check_trials": "trials",
     "read_chunk": "trials",
+    "read_study_table": "trials",
+    "study_rows": "trials",
 }
 
 __all__ = [
@@ -73,11 +73,10 @@ __all__ = [
     "FIGURE_METADATA", "FIGURE_RC", "save_figure",
     "BAD_INPUT", "SYSTEM_ERRORS", "error_line", "system_error_line", "run_script", "set_threads",
     "chunk_ranges", "chunk_label",
-    "FIT_SECTIONS", "check_fit_section", "check_fit_sections", "check_schema", "check_config", "coerce_cli_strings",
-    "readable_validation_error", "simulation_settings", "strict_validator",
-    "n_simulated_trials", "n_trials", "populations_with_trials",
+    "FIT_SECTIONS", "check_fit_section", "check_schema", "check_config", "coerce_cli_strings",
+    "readable_validation_error", "strict_validator", "StudyTrials", "study_trials",
     "PACKAGES", "bundle_inputs", "file_hashes", "git_revision", "git_dirty", "package_versions", "provenance",
-    "check_trials", "read_chunk",
+    "check_trials", "read_chunk", "read_study_table", "study_rows",
 ]
 
 __getattr__, __dir__ = lazy_names(__name__, _LAZY)

@@ -1,20 +1,18 @@
-"""The workflow's config: the strict schema pass, checks beyond the schema,
-``--config`` strings, and what the Snakefile derives from the config when it is
-parsed (trial counts, simulator settings, the keywords of `decompose_many`).
-
-The order (`actiondecomp.pipeline.study.load_study`), all before any job runs:
-`check_fit_sections` (a preprocessing key under a fit section, named where it
-belongs), Snakemake's ``validate`` (fills the schema's defaults), `check_schema`
-(the same schema, strictly: integers are ints, numbers finite, patterns match
-the whole string), `check_config` (what a schema cannot express).  Every
-failure is a ValueError or a jsonschema error that `readable_validation_error`
-turns into one line ``config KEY: PROBLEM``.
+"""The checks of the workflow's config, the steps `actiondecomp.pipeline.study.load_study`
+runs in its order (that module's docstring): ``--config`` strings restored to the
+schema's types (`coerce_cli_strings`), the schema strictly with its defaults filled
+(`check_schema`), the trials the ingest step will give, the manifest read once
+(`study_trials`), then what a schema cannot express (`check_config`).  Every failure
+is a ValueError or a jsonschema error that `readable_validation_error` turns into one
+line ``config KEY: PROBLEM``.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import re
+from dataclasses import dataclass
 
 from ..gaussians.options import INTEGER_OPTIONS, FitOptions
 from ..preprocessing import PREPROCESSING_KEYS, Preprocessing
@@ -23,69 +21,65 @@ from ..simulate.config import SimulationConfig
 # The importer (scipy.signal, pandas) is imported only where a manifest or import
 # options are checked: parsing a simulated study's config must stay light.
 
-__all__ = ["check_config", "check_names", "check_fit_section", "check_fit_sections", "check_schema", "strict_validator", "coerce_cli_strings",
-           "readable_validation_error", "simulation_settings", "n_simulated_trials", "n_trials",
-           "populations_with_trials", "FIT_SECTIONS"]
+__all__ = ["check_config", "check_names", "check_fit_section", "check_schema", "strict_validator", "coerce_cli_strings",
+           "readable_validation_error", "StudyTrials", "study_trials", "FIT_SECTIONS"]
 
 FIT_SECTIONS = ("decomposition", "sweep")
 """Config sections whose ``fit`` mapping holds `fit_gaussians` options."""
 
 
-def _manifest(ingest: dict):
-    """The manifest's rows; its errors name the config key that points to it."""
-    from ..importer.manifest import read_manifest
+@dataclass(frozen=True)
+class StudyTrials:
+    """The trials the ingest step will give, known when the workflow is parsed.
+
+    source: "simulate" or "manifest"; n_trials; populations: those with trials, in
+    the order the manifest first lists them (simulate: the design's, in the order of
+    `actiondecomp.conventions.POPULATIONS`); manifest: its path (or None); captures:
+    the files it lists, in row order, as the import resolves them (() for simulate);
+    simulation: every simulator field (`SimulationConfig.to_dict`; the calibration
+    simulates cohorts whatever the source).
+    """
+
+    source: str
+    n_trials: int
+    populations: tuple
+    simulation: dict
+    manifest: str | None = None
+    captures: tuple = ()
+
+
+def study_trials(ingest: dict, simulation: dict | None) -> StudyTrials:
+    """The `StudyTrials` of the ``ingest`` and ``simulation`` sections: the simulator's
+    design, or the manifest, read once (`actiondecomp.importer.read_manifest`).
+    ValueError naming the config key (a manifest's problem ends "(config ingest.manifest)")."""
+    from ..conventions import POPULATIONS
+
+    source = ingest.get("source")
+    if source not in ("simulate", "manifest"):
+        raise ValueError(f"config ingest.source: must be 'simulate' or 'manifest', not {source!r}")
+    try:
+        sim = SimulationConfig.from_dict(simulation)
+    except ValueError as e:
+        raise ValueError(f"config simulation: {' '.join(str(e).split())}") from None
+    settings = sim.to_dict()
+    if source == "simulate":
+        design = sim.design
+        return StudyTrials(source, int(sum(n_t for _, n_t in design.values())),
+                           tuple(p for p in POPULATIONS if design.get(p, (0, 0))[1] > 0), settings)
+    manifest = ingest.get("manifest")
+    if not manifest:
+        raise ValueError("config ingest.manifest: a manifest path is required when ingest.source is 'manifest'")
+    from ..importer.manifest import read_manifest, resolve_path
 
     try:
-        return read_manifest(ingest["manifest"])
+        table = read_manifest(manifest)
     except ValueError as e:
         raise ValueError(f"{e} (config ingest.manifest)") from None
-
-
-def simulation_settings(simulation: dict | None) -> dict:
-    """The complete simulator settings (defaults filled in) as a plain dict.
-
-    Used as the ingest rule's params, so a change to any field, or to the
-    simulator's defaults, reruns the simulation and nothing else upstream.
-    """
-    return SimulationConfig.from_dict(simulation).to_dict()
-
-
-def n_simulated_trials(simulation: dict | None) -> int:
-    """Trials the simulator's design produces."""
-    return int(sum(n_t for _, n_t in SimulationConfig.from_dict(simulation).design.values()))
-
-
-def n_trials(ingest: dict, simulation: dict | None) -> int:
-    """Trials the ingest step will produce, known when the workflow is parsed."""
-    if ingest.get("source") not in ("simulate", "manifest"):
-        raise ValueError(f"config ingest.source: must be 'simulate' or 'manifest', not {ingest.get('source')!r}")
-    if ingest["source"] == "simulate":
-        return n_simulated_trials(simulation)
-    return len(_manifest(ingest))
-
-
-def populations_with_trials(ingest: dict, simulation: dict | None) -> set[str]:
-    """Populations the ingest step will give trials to (simulator design or manifest)."""
-    if ingest["source"] == "simulate":
-        return {p for p, (_, n_t) in SimulationConfig.from_dict(simulation).design.items() if n_t > 0}
-    return set(_manifest(ingest)["population"]) - {""}
+    return StudyTrials(source, len(table), tuple(dict.fromkeys(p for p in table["population"] if p)), settings,
+                       manifest=manifest, captures=tuple(str(resolve_path(manifest, p)) for p in table["path"] if p))
 
 
 _PARAM = re.compile(r"^(tau|c)_(\d+)_(\d+)$")
-
-
-def check_fit_sections(config: dict) -> None:
-    """Refuse c_bounds or a preprocessing key under ``decomposition.fit`` or
-    ``sweep.fit`` (they would reach `decompose_many` twice), naming where they
-    belong.  Runs before the schema, whose message would only say "unexpected"."""
-    for section in FIT_SECTIONS:
-        sec = config.get(section)
-        fit = sec.get("fit") if isinstance(sec, dict) else None
-        if isinstance(fit, dict):
-            overlap = set(fit) & {*PREPROCESSING_KEYS, "c_bounds"}
-            if overlap:
-                raise ValueError(f"config {section}.fit: fit options {sorted(overlap)} belong under "
-                                 "decomposition, not fit")
 
 
 def _check_starts(fit: dict, where: str, n_values, what: str) -> None:
@@ -101,9 +95,14 @@ def _check_starts(fit: dict, where: str, n_values, what: str) -> None:
 
 def check_fit_section(fit, where: str) -> None:
     """A fit section, checked by `FitOptions` (the one validation of the fit's options),
-    after refusing what a config should not write: 6.0 for an integer, a bool for a number."""
+    after refusing what a config should not write: c_bounds or a preprocessing key (they
+    would reach `decompose_many` twice: named where they belong), 6.0 for an integer, a
+    bool for a number."""
     if not isinstance(fit, dict):
         raise ValueError(f"config {where}: must be a mapping of fit options, got {fit!r}")
+    overlap = set(fit) & {*PREPROCESSING_KEYS, "c_bounds"}
+    if overlap:
+        raise ValueError(f"config {where}: fit options {sorted(overlap)} belong under decomposition, not fit")
     for key, value in fit.items():
         if key in INTEGER_OPTIONS and isinstance(value, float) and value.is_integer():
             raise ValueError(f"config {where}.{key}: {value!r} is not an integer (write {int(value)})")
@@ -137,13 +136,16 @@ def check_names(populations: dict, ingest: dict) -> None:
                              f"(letters, digits, spaces and _ . - ( ) are safe)")
 
 
-def check_config(config: dict) -> None:
+def check_config(config: dict, trials: StudyTrials) -> None:
     """Checks the JSON schema cannot express; raises ValueError naming the key.
 
-    ``config`` is the validated config (defaults filled in)."""
+    ``config`` is the config with every default filled; ``trials``: what the ingest
+    step will give (`study_trials`)."""
+    from ..populations import check_populations
+
     ing = config["ingest"]
-    if ing["source"] == "manifest" and not ing.get("manifest"):
-        raise ValueError("config ingest.manifest: a manifest path is required when ingest.source is 'manifest'")
+    # population_class is import_manifest's own key beside the read_trial options (the
+    # schema checks it); every other key is a read_trial option
     options = {k: v for k, v in ing["options"].items() if k != "population_class"}
     try:
         if options:
@@ -169,6 +171,8 @@ def check_config(config: dict) -> None:
         raise ValueError(f"config populations.classes: no developmental class for {missing}")
     if len(set(pops["order"])) != len(pops["order"]):
         raise ValueError("config populations.order: duplicate population")
+    check_populations(pops["order"], set(trials.populations),
+                      "the simulation design" if trials.source == "simulate" else f"the manifest {trials.manifest}")
     for p in config["tests"]["parameters"]:
         m = _PARAM.match(p)
         if not m:
@@ -179,18 +183,20 @@ def check_config(config: dict) -> None:
                              f"decomposition.n_components={dec['n_components']} and Gaussian {j} <= "
                              f"decomposition.n_gaussians={dec['n_gaussians']}")
     # the same fit options reach every N of their section: explicit starts fix N
-    compare_orders = config.get("compare", {}).get("orders", {})
+    compare_orders = config["compare"]["orders"]
     gaussian_orders = [*compare_orders.get("gaussian_fixed", []), *compare_orders.get("gaussian_free", [])]
     _check_starts(dec["fit"], "decomposition.fit", [dec["n_gaussians"], *gaussian_orders],
                   "the decomposition (decomposition.n_gaussians) with the fixed- and free-width models of compare")
     _check_starts(config["sweep"]["fit"], "sweep.fit", config["sweep"]["n_gaussians"], "sweep.n_gaussians")
 
 
-def strict_validator(schema: dict):
+def strict_validator(schema: dict, fill_defaults: bool = False):
     """A Draft 2020-12 validator of ``schema`` whose ``integer`` refuses 6.0, whose
     ``number`` refuses NaN and inf, and whose ``pattern`` ending in ``$`` does not
     accept a trailing newline (ECMA-262 semantics, which the schema's regexes are
-    written in; Python's ``$`` also matches before a final newline)."""
+    written in; Python's ``$`` also matches before a final newline).  fill_defaults:
+    a property the instance lacks is set to (a copy of) its schema ``default`` before
+    the properties are checked, as Snakemake's ``validate`` fills a config."""
     from jsonschema import Draft202012Validator, ValidationError, validators
 
     def is_integer(checker, instance):
@@ -206,21 +212,32 @@ def strict_validator(schema: dict):
         if not re.search(regex, instance) or (regex.endswith("$") and instance.endswith("\n")):
             yield ValidationError(f"{instance!r} does not match {regex!r}")
 
+    check_properties = Draft202012Validator.VALIDATORS["properties"]
+
+    def properties(validator, props, instance, schema):
+        if fill_defaults and validator.is_type(instance, "object"):
+            for name, sub in props.items():
+                if "default" in sub and name not in instance:
+                    instance[name] = copy.deepcopy(sub["default"])
+        yield from check_properties(validator, props, instance, schema)
+
     checker = Draft202012Validator.TYPE_CHECKER.redefine_many({"integer": is_integer, "number": is_number})
-    strict = validators.extend(Draft202012Validator, validators={"pattern": pattern}, type_checker=checker)
+    strict = validators.extend(Draft202012Validator, validators={"pattern": pattern, "properties": properties},
+                               type_checker=checker)
     return strict(schema)
 
 
 def check_schema(config: dict, schema: dict) -> None:
-    """Validate ``config`` against ``schema`` strictly (see `strict_validator`);
-    raises ValueError with the most relevant violation as one line
-    (`readable_validation_error`).  Snakemake's ``validate`` runs first and fills
-    the defaults; this pass catches what JSON Schema's own semantics let through:
-    ``n_gaussians: 6.0`` (a float equal to an integer), ``.nan`` or ``.inf``
-    where a number is meant, a dataset name ending in a newline."""
+    """Validate ``config`` against ``schema`` strictly (see `strict_validator`), filling
+    every schema default into it (in place); raises ValueError with the most relevant
+    violation as one line (`readable_validation_error`).  The one schema pass: besides
+    what JSON Schema checks, it refuses what its own semantics let through:
+    ``n_gaussians: 6.0`` (a float equal to an integer), ``.nan`` or ``.inf`` where a
+    number is meant, a dataset name ending in a newline."""
     import jsonschema  # Snakemake's dependency; only the Snakefile validates the config
 
-    err = jsonschema.exceptions.best_match(strict_validator(schema).iter_errors(config))
+    # best_match walks every error, so every default is filled also when one is found
+    err = jsonschema.exceptions.best_match(strict_validator(schema, fill_defaults=True).iter_errors(config))
     if err is not None:
         raise ValueError(readable_validation_error(err))
 

@@ -142,10 +142,11 @@ def run_summary(results: str | os.PathLike, populations: dict | None = None, *,
     if populations and "jump_type" in trials.columns:
         from ..stats.comparisons import jump_type_warnings
 
-        classes = populations.get("classes", {})
-        studied = trials[pops.isin(list(populations.get("order", [])))]
-        pooled = studied.assign(dev_class=studied["population"].astype(str).map(classes))
-        s.jump_types += jump_type_warnings(pooled, list(dict.fromkeys(pooled["dev_class"].dropna())))
+        from .trials import study_rows
+
+        if pops.isin(list(populations.get("order", []))).any():
+            pooled = study_rows(trials, populations, bundle)
+            s.jump_types += jump_type_warnings(pooled, list(dict.fromkeys(pooled["dev_class"])))
     if populations:
         order = list(populations.get("order", []))
         out = ~pops.isin(order)

@@ -1,11 +1,31 @@
-"""Reading a bundle's trials for a job, checked before any job spends time fitting them."""
+"""Reading trials for a job: a bundle's, checked before any job spends time fitting
+them, and per-trial tables grouped as the study groups them."""
 
 from __future__ import annotations
 
 from ..bundle import read_bundle
 from ..spatial import check_trial
 
-__all__ = ["check_trials", "read_chunk"]
+__all__ = ["check_trials", "read_chunk", "study_rows", "read_study_table"]
+
+
+def study_rows(table, populations: dict, where):
+    """The rows of a per-trial table (a decomposition or sweep table, a bundle's
+    trials) that the study analyses, with their class: the trials of
+    ``populations["order"]``, ``dev_class`` from ``populations["classes"]``
+    (`actiondecomp.populations.apply_populations`: the one place the study's class
+    is given to a trial; the import records none). populations: the workflow's
+    `StudyConfig.populations`; where: names the table in messages."""
+    from ..populations import apply_populations
+
+    return apply_populations(table, populations["order"], populations["classes"], where=str(where))
+
+
+def read_study_table(path, populations: dict):
+    """`study_rows` of the table at ``path`` (read by `actiondecomp.pipeline.read_table`)."""
+    from .io import read_table
+
+    return study_rows(read_table(path), populations, path)
 
 
 def check_trials(bundle, n_components: int, n_gaussians: int, where) -> None:
