@@ -12,13 +12,21 @@
     and has no module of its own);
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
-    should import it instead.
+    should import it instead;
+(g) the workflow reads its config once: the Snakefile and the rules name ``config``
+    only where common.smk hands it to ``load_study`` (every other value is read off
+    the StudyConfig it returns), and read no manifest themselves (load_study read it);
+(h) the study's classes are given to trials in one place (``apply_populations``,
+    through ``actiondecomp.pipeline.read_study_table``): no workflow script calls it
+    and no rule hands the classes to the import.
 """
 
 from __future__ import annotations
 
 import ast
+import io
 import re
+import tokenize
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -359,3 +367,45 @@ def test_every_constant_has_one_home():
     twice = constants_defined_twice({n: src for n, (src, _) in _library_sources().items()})
     assert not twice, "constants defined in several modules: " + "; ".join(
         f"{k} in {', '.join(v)}" for k, v in sorted(twice.items()))
+
+
+# ------------------------------------------------------------------ the workflow's files
+WORKFLOW_RULES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
+WORKFLOW_SCRIPTS = sorted((REPO / "workflow" / "scripts").glob("*.py"))
+
+
+def names_used(source: str, names: set[str]) -> list[tuple[str, int]]:
+    """(name, line) of every Python name token of ``names`` in ``source`` (Snakemake's
+    rule files tokenize as Python), an attribute (``STUDY.config``) not counted;
+    comments and strings are not names."""
+    skip = (tokenize.NL, tokenize.NEWLINE, tokenize.COMMENT, tokenize.INDENT, tokenize.DEDENT)
+    tokens = [t for t in tokenize.generate_tokens(io.StringIO(source).readline) if t.type not in skip]
+    return [(t.string, t.start[0]) for i, t in enumerate(tokens)
+            if t.type == tokenize.NAME and t.string in names and (i == 0 or tokens[i - 1].string != ".")
+            # a keyword's name (params: config=...) is not a use of the value
+            and not (i + 1 < len(tokens) and tokens[i + 1].string == "=")]
+
+
+def test_the_workflow_checks_can_fail():
+    rule = 'rule a:\n    params:\n        x=config["tests"]["seed"],  # config\n        config=STUDY.config,\n'
+    assert names_used(rule, {"config"}) == [("config", 3)]
+    assert names_used('"""the config"""\nconfigfile: "config.yaml"\n', {"config"}) == []
+    assert names_used("t = apply_populations(t, o, c)\n", {"apply_populations"}) == [("apply_populations", 1)]
+
+
+def test_the_rules_read_the_config_only_through_load_study():
+    uses = {path.name: names_used(path.read_text(), {"config"}) for path in WORKFLOW_RULES}
+    common = (REPO / "workflow" / "rules" / "common.smk").read_text().splitlines()
+    assert [common[line - 2].strip() for _, line in uses.pop("common.smk")] == ["STUDY = load_study("]
+    assert not any(uses.values()), uses
+    reads = {path.name: names_used(path.read_text(), {"read_manifest", "manifest_files", "manifest_populations"})
+             for path in WORKFLOW_RULES}
+    assert not any(reads.values()), reads
+
+
+def test_the_classes_are_given_in_one_place():
+    calls = {path.name: names_used(path.read_text(), {"apply_populations"}) for path in WORKFLOW_SCRIPTS}
+    assert not any(calls.values()), calls
+    given = {path.name: names_used(path.read_text(), {"population_class", "importer_options"})
+             for path in WORKFLOW_RULES}
+    assert not any(given.values()), given

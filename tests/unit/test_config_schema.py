@@ -151,3 +151,36 @@ def test_cli_strings_follow_the_fit_block_through_its_reference(schema):
     pipeline.coerce_cli_strings(config, schema)
     assert config["sweep"]["fit"] == {"n_random_starts": 4, "strategy": "single", "starts": [[0.2, 0.7]]}
     assert config["decomposition"]["n_gaussians"] == 6.0  # left for the strict pass to refuse by name
+
+
+def test_compare_orders_name_the_library_models_and_take_its_default_orders(schema, mini_study):
+    from actiondecomp.models import DEFAULT_ORDERS, MODELS
+
+    orders = schema["properties"]["compare"]["properties"]["orders"]["properties"]
+    assert tuple(orders) == MODELS
+    # the default orders have one home, the library's
+    assert not any("default" in sub for sub in orders.values())
+    _, study = mini_study
+    assert list(study.compare.orders) == list(MODELS)
+    assert study.compare.orders == {**{m: list(o) for m, o in DEFAULT_ORDERS.items()},
+                                    "pca": list(range(1, study.compare.n_components + 1))}
+
+
+def test_load_study_reads_the_manifest_once_and_records_its_captures(tmp_path, monkeypatch, repo_root):
+    import actiondecomp.importer.manifest as manifest
+    from actiondecomp.pipeline.study import load_study
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t0.csv").write_text("time,l_knee\n0,1\n")
+    (tmp_path / "m.csv").write_text("trial_id,participant,population,path\nt0,p0,sprinters,t0.csv\n")
+    reads = []
+    real = manifest.read_manifest
+    monkeypatch.setattr(manifest, "read_manifest", lambda *a, **k: reads.append(a) or real(*a, **k))
+    config = {"ingest": {"source": "manifest", "manifest": "m.csv", "options": {"population_class": {"x": "y"}}},
+              "populations": {"classes": {"sprinters": "adult"}}}
+    study = load_study(config, str(repo_root / "workflow" / "schemas" / "config.schema.yaml"))
+    assert len(reads) == 1
+    assert study.n_trials == 1 and study.captures == ("t0.csv",) and study.populations["order"] == ["sprinters"]
+    # the import is given the user's options as written, not the study's classes
+    assert study.import_options == {"population_class": {"x": "y"}}
+    assert config["ingest"]["options"] == study.import_options and study.config is config

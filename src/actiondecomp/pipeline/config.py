@@ -335,7 +335,7 @@ def readable_validation_error(exc: BaseException) -> str:
     """One line from a schema validation failure: where in the config, and what."""
     import jsonschema  # Snakemake's dependency; only the Snakefile validates the config
 
-    # snakemake's validate() wraps the jsonschema error: look through args and the chain
+    # a jsonschema error, raised itself or wrapped (its args, its cause or context)
     candidates = [exc, *getattr(exc, "args", ()), exc.__cause__, exc.__context__]
     err = next((a for a in candidates if isinstance(a, jsonschema.ValidationError)), None)
     if err is None:
