@@ -399,8 +399,8 @@ def test_the_rules_read_the_config_only_through_load_study():
     assert [common[line - 2].strip() for _, line in uses.pop("common.smk")] == ["STUDY = load_study("]
     assert not any(uses.values()), uses
     # the loaded config whole is provenance.json's record, not a way around the typed fields
-    whole = [path.name for path in WORKFLOW_RULES for line in path.read_text().splitlines() if "STUDY.config" in line]
-    assert whole == ["report.smk"], whole
+    whole = [line.strip() for path in WORKFLOW_RULES for line in path.read_text().splitlines() if "STUDY.config" in line]
+    assert whole == ["config=STUDY.config,"], whole  # the provenance rule's params
     reads = {path.name: names_used(path.read_text(), {"read_manifest", "manifest_files", "manifest_populations"})
              for path in WORKFLOW_RULES}
     assert not any(reads.values()), reads
