@@ -184,3 +184,18 @@ def test_load_study_reads_the_manifest_once_and_records_its_captures(tmp_path, m
     # the import is given the user's options as written, not the study's classes
     assert study.import_options == {"population_class": {"x": "y"}}
     assert config["ingest"]["options"] == study.import_options and study.config is config
+
+
+def test_each_section_record_holds_every_key_of_its_section(schema, mini_study):
+    from actiondecomp.pipeline import study as records
+
+    sections = {"tests": records.TestSettings, "kde": records.KdeSettings,
+                "discrimination": records.DiscriminationSettings, "calibration": records.CalibrationSettings,
+                "spm": records.SpmSettings, "compare": records.CompareSettings}
+    config, study = mini_study
+    for name, cls in sections.items():
+        assert [f.name for f in dataclasses.fields(cls)] == list(schema["properties"][name]["properties"]), name
+        # the record is the loaded section, every default filled
+        assert dataclasses.asdict(getattr(study, name)) == config[name], name
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        study.tests.seed = 1
