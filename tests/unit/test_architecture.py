@@ -20,10 +20,13 @@
     scripts), the command-line entry points and ``python -m`` commands of the
     Makefile; a module only tests or benchmarks import belongs in benchmarks/ (or
     nowhere);
-(i) the workflow reads its config once: the Snakefile and the rules name ``config``
+(i) every pass of the decomposition (workflow/rules/decompose.smk, all but the merge of
+    its tables) runs one workflow script, which makes one library call for it
+    (`actiondecomp.chunked.run_pass`): what a pass does is the library's;
+(j) the workflow reads its config once: the Snakefile and the rules name ``config``
     only where common.smk hands it to ``load_study`` (every other value is read off
     the StudyConfig it returns), and read no manifest themselves (load_study read it);
-(j) the study's classes are given to trials in one place (``apply_populations``,
+(k) the study's classes are given to trials in one place (``apply_populations``,
     through ``actiondecomp.pipeline.read_study_table``): no workflow script calls it
     and no rule hands the classes to the import.
 """
@@ -502,7 +505,39 @@ def test_every_module_is_reached_from_what_users_run():
                      + ", ".join(bad))
 
 
-# ---------------------------------------------------------- (i), (j) the workflow's files
+def rule_scripts(text: str) -> dict[str, str]:
+    """{rule name: its script:} of a rule file's text."""
+    heads = list(re.finditer(r"^rule[ \t]+(\w+)[ \t]*:", text, flags=re.M))
+    out = {}
+    for i, m in enumerate(heads):
+        body = text[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        script = re.search(r"^[ \t]+script:\s*\n?[ \t]*[\"']([^\"']+)[\"']", body, flags=re.M)
+        out[m.group(1)] = script.group(1) if script else ""
+    return out
+
+
+def calls_of(source: str, name: str) -> int:
+    """How many calls of a function named ``name`` (bare or as an attribute) ``source`` makes."""
+    return sum(isinstance(n, ast.Call) and (getattr(n.func, "id", None) == name or getattr(n.func, "attr", None) == name)
+               for n in ast.walk(ast.parse(source)))
+
+
+def test_the_pass_checks_can_fail():
+    text = ("rule a:\n    input:\n        x=1,\n    script:\n        \"../scripts/a.py\"\n\n\n"
+            "rule b:\n    script: \"../scripts/b.py\"\n")
+    assert rule_scripts(text) == {"a": "../scripts/a.py", "b": "../scripts/b.py"}
+    assert calls_of("from m import run_pass\nrun_pass(1)\nm.run_pass(2)\n", "run_pass") == 2
+
+
+def test_every_decomposition_pass_is_one_script_and_one_library_call():
+    scripts = rule_scripts((REPO / "workflow" / "rules" / "decompose.smk").read_text())
+    passes = {rule: script for rule, script in scripts.items() if rule != "merge_decomposition"}
+    assert passes and set(passes.values()) == {"../scripts/decompose_pass.py"}, passes
+    script = (REPO / "workflow" / "scripts" / "decompose_pass.py").read_text()
+    assert calls_of(script, "run_pass") == 1
+
+
+# ---------------------------------------------------------- (j), (k) the workflow's files
 WORKFLOW_RULES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
 WORKFLOW_SCRIPTS = sorted((REPO / "workflow" / "scripts").glob("*.py"))
 
