@@ -28,7 +28,7 @@ rule qc_page:
         populations=POPULATIONS,
         preprocessing=STUDY.preprocessing,
         c_bounds=STUDY.c_bounds,
-        ambiguity_threshold=config["tests"]["ambiguity_threshold"],
+        ambiguity_threshold=STUDY.tests.ambiguity_threshold,
         setting=SETTING,
     script:
         "../scripts/qc_page.py"

@@ -2,8 +2,7 @@
 
 from actiondecomp.bundle import read_bundle
 from actiondecomp.gaussians.state import CohortState
-from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
-from actiondecomp.populations import apply_populations
+from actiondecomp.pipeline import read_study_table, run_script, write_csv, write_text
 from actiondecomp.preprocessing import Preprocessing
 from actiondecomp.qc import alternative_fits, least_squares_fits, qc_page, source_knees
 
@@ -11,7 +10,7 @@ from actiondecomp.qc import alternative_fits, least_squares_fits, qc_page, sourc
 def main(smk):
     p, pops = smk.params, smk.params.populations
     bundle = read_bundle(smk.input.bundle, truth=False)
-    table = apply_populations(read_table(smk.input.table), pops["order"], pops["classes"], where=smk.input.table)
+    table = read_study_table(smk.input.table, pops)
     prep = Preprocessing.from_dict(p.preprocessing)
     state = CohortState.concat(CohortState.load(path) for path in smk.input.states)
     alternatives = alternative_fits(bundle.trials, state, table, ambiguity_threshold=p.ambiguity_threshold)
