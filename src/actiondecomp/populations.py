@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["class_order", "apply_populations", "check_populations", "check_population_classes"]
+__all__ = ["class_order", "apply_populations", "label_classes", "check_populations", "check_population_classes"]
 
 log = logging.getLogger(__name__)
 
@@ -68,6 +68,21 @@ def apply_populations(table: pd.DataFrame, order, classes: dict, where: str = "t
     if out.empty:
         raise ValueError(f"{where}: no trial belongs to the populations {order} of config populations.order")
     out["dev_class"] = out["population"].astype(str).map(classes)
+    return out
+
+
+def label_classes(table: pd.DataFrame, classes: dict) -> pd.DataFrame:
+    """Every row of a per-trial table, with ``dev_class`` the study's class of its
+    population (``classes``: population -> class, config ``populations.classes``);
+    a population without one keeps the class the table records.  Unlike
+    `apply_populations` no row is left out: the decomposition table lists every
+    trial of the bundle.  table: one row per trial with a ``population`` column."""
+    if "population" not in table.columns:
+        raise ValueError("table: no 'population' column")
+    out = table.copy()
+    given = out["population"].astype(str).map(classes)
+    recorded = out["dev_class"] if "dev_class" in out.columns else given
+    out["dev_class"] = given.where(given.notna(), recorded)
     return out
 
 

@@ -136,6 +136,15 @@ def test_the_bundle_keeps_the_populations_and_the_trailing_note(own_run):
     assert b.meta["jump_type_warnings"] == {"dj_s7": "drop"}
 
 
+def test_the_decomposition_table_gives_the_study_classes(own_run):
+    # the import records no class for these populations; params.csv lists every trial
+    # with the class populations.classes gives it
+    work, _ = own_run
+    params = pd.read_csv(_results(work) / "decomposition" / "k3_N6" / "params.csv", keep_default_na=False)
+    got = dict(zip(params["population"], params["dev_class"]))
+    assert got == {"athletes_drop": "drop_jumpers", "athletes_cmj": "cmj_jumpers", "lab_other": ""}
+
+
 def test_the_tests_say_what_they_cannot_estimate_and_no_row_is_blank(own_run):
     work, _ = own_run
     tests = pd.read_csv(_results(work) / "stats" / "k3_N6" / "tests.csv", keep_default_na=False, na_values=[""])

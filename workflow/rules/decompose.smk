@@ -85,5 +85,7 @@ rule merge_decomposition:
     priority: 2
     conda:
         ENV
+    params:
+        populations=POPULATIONS,
     script:
         "../scripts/merge_decomposition.py"

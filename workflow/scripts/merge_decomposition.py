@@ -1,9 +1,11 @@
-"""Concatenate the chunk tables into the decomposition table, in bundle order."""
+"""Concatenate the chunk tables into the decomposition table, in bundle order, each
+trial with the study's class of its population (config populations.classes)."""
 
 import pandas as pd
 
 from actiondecomp.bundle import read_trials_table
 from actiondecomp.pipeline import read_table, run_script, write_csv
+from actiondecomp.populations import label_classes
 
 
 def main(smk):
@@ -15,7 +17,7 @@ def main(smk):
         missing = sorted(set(want) - set(got))
         raise ValueError(f"{smk.input.bundle}: the decomposition chunks do not cover the bundle's trials "
                          f"in order ({len(got)} rows for {len(want)} trials; missing {missing[:3]})")
-    write_csv(table, smk.output[0])
+    write_csv(label_classes(table, smk.params.populations["classes"]), smk.output[0])
     print(f"merged {len(parts)} chunk(s), {len(table)} trials")
 
 
