@@ -70,17 +70,13 @@ def searches() -> dict[str, dict]:
 
 
 def run(args) -> None:
-    import functools
-
-    from actiondecomp.decompose import decompose_many
     from actiondecomp.stats.calibration import calibration_batch
 
     fit = searches()[args.search]
-    decompose_fn = functools.partial(decompose_many, n_components=1, n_gaussians=6, fit=fit)
     frames = []
     for seed in parse_seeds(args.seeds):
         t0 = time.process_time()
-        out = calibration_batch([seed], args.mode, decompose_fn=decompose_fn)
+        out = calibration_batch([seed], args.mode, n_gaussians=6, fit=fit)
         out["cpu_s"] = time.process_time() - t0
         out.insert(0, "search", args.search)
         frames.append(out)
@@ -118,7 +114,7 @@ def summary(args) -> None:
         raw.loc[raw["search"] == old, "search"] = new
     raw = raw[raw["test"] != "error"]
     # the omnibus rows: one per (seed, mode, subset, parameter, test)
-    from actiondecomp.stats.rates import OMNIBUS_TESTS
+    from actiondecomp.stats.calibration_rates import OMNIBUS_TESTS
     raw = raw[(raw["contrast"] == "omnibus") & raw["test"].isin(OMNIBUS_TESTS) & np.isfinite(raw["p"])]
     raw["reject"] = raw["p"] < args.alpha
     key = ["mode", "subset", "parameter", "test"]

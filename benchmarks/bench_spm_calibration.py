@@ -145,7 +145,7 @@ def run(args):
 # ---------------------------------------------------------------- summary
 
 def _rate(reject: pd.Series) -> tuple[float, int, float, float]:
-    from actiondecomp.stats.rates import wilson_interval
+    from actiondecomp.stats.calibration_rates import wilson_interval
 
     k, n = int(reject.sum()), int(reject.size)
     lo, hi = wilson_interval(k, n)
@@ -368,7 +368,7 @@ def parse_seeds(text: str) -> list[int]:
 def power_only(args):
     """Rejection rate of the omnibus SPM{F} per curve on the cohorts of ``args.seeds`` in
     ``args.mode`` (effect: power; null: false-positive rate)."""
-    from actiondecomp.stats.rates import wilson_interval
+    from actiondecomp.stats.calibration_rates import wilson_interval
     from actiondecomp.stats.spm import SPM_VARIABLES, posthoc_alpha
     from actiondecomp.stats.spm_report import variable_label
 

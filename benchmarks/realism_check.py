@@ -36,8 +36,9 @@ import pandas as pd
 
 import actiondecomp as ad
 from actiondecomp.conventions import JOINTS
-from actiondecomp.pipeline import atomic_path, save_figure, write_csv
-from actiondecomp.realism import SAVE_RC, plot_realism, plot_spatial_realism, spatial_statistics
+from actiondecomp.pipeline import atomic_path, write_csv
+from actiondecomp.plotting import save_figure
+from actiondecomp.realism import plot_realism, plot_spatial_realism, spatial_statistics
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _provenance import results_header  # noqa: E402
@@ -190,8 +191,8 @@ def main(argv=None) -> int:
         tmp.write_text(md)
     # The "adult CMJ" of REFERENCE_CURVES is the Vicon jump (to within 0.5 deg), drawn already.
     drop_jumps = {k: v for k, v in real.items() if not k.startswith("Vicon")}
-    save_figure(plot_realism(bundle, real=drop_jumps), args.figures / "realism.png", dpi=120, rc=SAVE_RC)
-    save_figure(plot_spatial_realism(stats), args.figures / "realism_fig6.png", dpi=120, rc=SAVE_RC)
+    save_figure(plot_realism(bundle, real=drop_jumps), args.figures / "realism.png", style="realism", dpi=120)
+    save_figure(plot_spatial_realism(stats), args.figures / "realism_fig6.png", style="realism", dpi=120)
     print(md)
     return 0
 

@@ -3,14 +3,20 @@
     actiondecomp import MANIFEST OUT_BUNDLE [--options-json JSON] [--option K=V ...]
     actiondecomp jumps FILE [--option K=V ...]
     actiondecomp decompose BUNDLE OUT.csv [-k 3] [-N 6]
+    actiondecomp calibration [--n-cohorts 200] [--csv CSV] [--figure PNG] ...
+
+The one command line of the package: ``python -m actiondecomp``,
+``python -m actiondecomp.importer`` (= ``import``) and ``python -m actiondecomp.stats``
+(= ``calibration``) run it too.
 
 ``jumps`` lists the jumps a recording of several holds (`read_jumps`): for each,
 its number (the manifest's ``jump_index``), frames, flight frame and the knee
 flexion there, and the suggested jump type; a manifest row then picks one with
 ``jump_index``.
 
-``import`` is the importer's command line (`actiondecomp.importer.cli`);
-``decompose`` reads a trial bundle, decomposes every trial with `decompose_many`
+``import`` imports the captures a manifest lists into a trial bundle (its arguments:
+`actiondecomp.importer.cli`); ``calibration`` runs a calibration of the class tests
+over simulated cohorts (`actiondecomp.stats.calibration_cli`); ``decompose`` reads a trial bundle, decomposes every trial with `decompose_many`
 (k spatial vectors, N Gaussians per ST representation, the library's defaults
 otherwise) and writes `decomposition_table` as CSV.  It never overwrites an
 input (`check_output`): a file inside the bundle, the bundle's manifest or
@@ -32,6 +38,7 @@ from .decompose import decompose_many, decomposition_table
 from .importer import cli as importer_cli
 from .oserror import os_error_line
 from .pipeline import BAD_INPUT, check_trials, error_line, write_csv
+from .stats import calibration_cli
 
 __all__ = ["main", "check_output"]
 
@@ -142,13 +149,14 @@ def _positive(text: str) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    """The argument parser of ``actiondecomp`` (subcommands ``import``, ``jumps`` and ``decompose``)."""
+    """The argument parser of ``actiondecomp`` (subcommands ``import``, ``jumps``, ``decompose`` and
+    ``calibration``)."""
     ap = argparse.ArgumentParser(prog="actiondecomp", description="Decompose motion-capture trials: import "
                                  "captures into a trial bundle, decompose a bundle into a table.")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     imp = sub.add_parser("import", help="import the captures a manifest lists into a trial bundle",
                          description="Import motion capture listed in a manifest CSV into a trial bundle.",
-                         epilog=importer_cli.EPILOG.replace("python -m actiondecomp.importer", "actiondecomp import"),
+                         epilog=importer_cli.EPILOG,
                          formatter_class=argparse.RawDescriptionHelpFormatter)
     importer_cli.add_arguments(imp).set_defaults(run=importer_cli.run)
     jmp = sub.add_parser("jumps", help="list the jumps a recording of several holds (for jump_index)",
@@ -166,6 +174,9 @@ def parser() -> argparse.ArgumentParser:
     dec.add_argument("-k", "--n-components", type=_positive, default=3, help="spatial vectors k [3]")
     dec.add_argument("-N", "--n-gaussians", type=_positive, default=6, help="Gaussians per ST representation N [6]")
     dec.set_defaults(run=_decompose)
+    cal = sub.add_parser("calibration", help="false-positive rate and power of the class tests (simulated cohorts)",
+                         description=calibration_cli.DESCRIPTION)
+    calibration_cli.add_arguments(cal).set_defaults(run=calibration_cli.run)
     return ap
 
 

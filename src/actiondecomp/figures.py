@@ -8,9 +8,9 @@ Two kinds of functions:
 - ``plot_*``: one per figure; takes those tidy tables and returns a
   `matplotlib.figure.Figure` (Agg canvas, no pyplot state).
 
-Draw or save a figure under `rc_params()`, the style it was built under (ticks
-and layout are computed when it is drawn); the workflow saves with
-``actiondecomp.pipeline.save_figure(fig, png, svg, rc=figures.rc_params())``,
+Every figure here is drawn in the style ``"paper"`` of `actiondecomp.plotting`;
+save it under the same style (ticks and layout are computed again when it is
+saved): ``actiondecomp.plotting.save_figure(fig, png, svg, style="paper")``,
 which writes atomically, with no date or software metadata, so the bytes
 depend on the data alone.  SDs are sample SDs (ddof = 1), NaN for a group of
 one trial.
@@ -27,6 +27,7 @@ import pandas as pd
 
 from .conventions import JOINTS
 from .gaussians import gaussian_widths
+from .plotting import figure_style
 from .stats.kde import MIN_KDE_VALUES, STRIP_RULE, strip_note
 
 if TYPE_CHECKING:  # matplotlib loads when a figure is drawn
@@ -50,8 +51,6 @@ SPATIAL_BASIS_COLUMNS = ("population", "vector", "quantity", "joint", *SUMMARY_C
 ST1_GAUSSIAN_COLUMNS = ("dev_class", "gaussian", "tau_mean", "tau_sd", "width", "c_mean", "c_sd", "n_trials")
 BANDWIDTH_COLUMNS = ("subset", "parameter", "dev_class", "bandwidth", "bandwidth_rule", "n_trials")
 SUBSET_LABELS = {"all": "all trials", "unambiguous": "unambiguous ST-1 fits"}
-
-_SVG_SALT = "actiondecomp-figures"
 
 
 def _label(name: str, labels: dict) -> str:
@@ -249,20 +248,11 @@ def bandwidth_caption(template: str, bandwidths: pd.DataFrame, notes=()) -> str:
 # ------------------------------------------------------------------ drawing
 
 
-def rc_params() -> dict:
-    """The matplotlib rcParams of every figure here: seaborn's whitegrid style at
-    paper scale, bold titles, text as paths and a fixed SVG hash salt."""
-    import seaborn as sns
-
-    return {**sns.axes_style("whitegrid"), **sns.plotting_context("paper", font_scale=1.1),
-            "svg.hashsalt": _SVG_SALT, "svg.fonttype": "path", "axes.titleweight": "bold"}
-
-
 def _context():
     import matplotlib
 
     matplotlib.use("Agg", force=False)
-    return matplotlib.rc_context(rc_params())
+    return figure_style("paper")
 
 
 def _new_figure(figsize):

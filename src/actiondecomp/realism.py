@@ -7,9 +7,9 @@ adult countermovement jump and child squat jump of
 ``actiondecomp.simulate.REFERENCE_CURVES`` as markers (and, optionally, more
 real trials as thin lines), and returns the matplotlib Figure (13 x 3.6
 inches, made for 120 dpi; no pyplot state).  Writing it to a file is the
-caller's; its bytes are stable when it is saved without date/software
-metadata and with ``SAVE_RC`` in effect (matplotlib reads these rcParams when
-it writes the file, not when it draws).
+caller's; its bytes are stable when it is saved with
+``actiondecomp.plotting.save_figure(fig, path, style="realism")``, the style it
+is drawn in.
 
 ``spatial_statistics(tables)`` summarises decomposition tables (one per set of
 trials, e.g. the simulated cohort and real recordings) the way the paper's
@@ -39,12 +39,10 @@ import pandas as pd
 
 from .bundle import Bundle
 from .conventions import DEV_CLASSES, JOINTS
+from .plotting import figure_style
 from .simulate import REFERENCE_CURVES, REFERENCE_FRACTIONS
 
 JOINT_TYPES = (("hip", "hip flexion"), ("knee", "knee flexion"), ("ankle", "ankle dorsiflexion"))
-
-SAVE_RC = {"svg.hashsalt": "actiondecomp-realism", "svg.fonttype": "path", "path.simplify": False}
-"""rcParams of the figure that matplotlib reads when saving: have them in effect then."""
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -81,7 +79,6 @@ def plot_realism(bundle: Bundle, *, n_points: int = 101, real: Mapping[str, np.n
     further real trials (cut like the simulated ones), drawn as thin lines.
     Returns the Figure.
     """
-    import matplotlib
     import seaborn as sns
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -93,7 +90,7 @@ def plot_realism(bundle: Bundle, *, n_points: int = 101, real: Mapping[str, np.n
     present = [c for c in DEV_CLASSES if np.any(classes == c)]
     u = np.linspace(0.0, 1.0, n_points)
 
-    with matplotlib.rc_context(SAVE_RC), sns.axes_style("whitegrid"):
+    with figure_style("realism"):
         palette = dict(zip(DEV_CLASSES, sns.color_palette("colorblind", len(DEV_CLASSES))))
         fig = Figure(figsize=(13.0, 3.6), layout="constrained")
         FigureCanvasAgg(fig)
@@ -204,7 +201,6 @@ def plot_spatial_realism(stats: pd.DataFrame) -> Figure:
     explained-variance ratios; bottom row: the coefficients with aligned signs
     and the per-joint R^2.  One colour per set.
     """
-    import matplotlib
     import seaborn as sns
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -212,7 +208,7 @@ def plot_spatial_realism(stats: pd.DataFrame) -> Figure:
     sets = list(dict.fromkeys(stats["set"]))
     vectors = list(dict.fromkeys(stats.loc[stats["quantity"] == "coefficient", "vector"]))[:3]
     n = len(vectors)
-    with matplotlib.rc_context(SAVE_RC), sns.axes_style("whitegrid"):
+    with figure_style("realism"):
         colors = dict(zip(sets, sns.color_palette("colorblind", len(sets))))
         fig = Figure(figsize=(3.3 * (n + 1), 6.4), layout="constrained")
         FigureCanvasAgg(fig)

@@ -13,7 +13,7 @@ import pytest
 
 from actiondecomp import figures
 from actiondecomp.conventions import JOINTS, POPULATION_CLASS, POPULATIONS
-from actiondecomp.pipeline import save_figure
+from actiondecomp.plotting import rc_params, save_figure
 from actiondecomp.stats.kde import class_densities
 
 CLASSES = ["adult", "td_child", "dcd_child"]
@@ -103,7 +103,7 @@ def test_st1_gaussians_table_width_in_normalised_time(table):
 
 
 def _save(fig, folder, name):
-    save_figure(fig, folder / f"{name}.png", folder / f"{name}.svg", rc=figures.rc_params())
+    save_figure(fig, folder / f"{name}.png", folder / f"{name}.svg", style="paper")
 
 
 def _draw_all(table, folder):
@@ -252,7 +252,7 @@ def test_sweep_note_names_the_options_in_which_the_searches_differ():
 def _drawn_boxes(fig):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    with __import__("matplotlib").rc_context(figures.rc_params()):
+    with __import__("matplotlib").rc_context(rc_params("paper")):
         FigureCanvasAgg(fig).draw()
         return fig.canvas.get_renderer()
 

@@ -22,8 +22,13 @@ import pytest
 import actiondecomp as ad
 from actiondecomp.bundle import MARKER, BundleTargetError, is_bundle_dir, read_bundle, write_bundle
 from actiondecomp.conventions import JOINTS
-from actiondecomp.importer.cli import main as importer_main
+from actiondecomp.cli import main as cli_main
 from conftest import run_in_process
+
+
+def importer_main(argv):
+    """``actiondecomp import ARGV``, in this process."""
+    return cli_main(["import", *argv])
 
 
 def write_capture(path: Path, Y: np.ndarray, time=None, rate: float = 100.0, line_end: str = "\n",

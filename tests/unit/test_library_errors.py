@@ -12,8 +12,13 @@ import numpy as np
 import pytest
 
 import actiondecomp as ad
-from actiondecomp.stats.cli import main as calibration_main
+from actiondecomp.cli import main as cli_main
 from conftest import run_in_process
+
+
+def calibration_main(argv):
+    """``actiondecomp calibration ARGV``, in this process."""
+    return cli_main(["calibration", *argv])
 
 
 @pytest.mark.parametrize(

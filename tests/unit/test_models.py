@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 import actiondecomp as ad
 from actiondecomp import models as A
 from actiondecomp.conventions import JOINTS
+from actiondecomp.plotting import save_figure
 from actiondecomp.gaussians.reference import SeriesBatch
 from actiondecomp.simulate import simulate_cohort
 from actiondecomp.stats.discrimination import discriminate
@@ -267,9 +268,7 @@ def test_bad_input_is_refused():
 
 # ------------------------------------------------------------ figure
 def _save(fig, path):
-    meta = {"Software": None} if path.suffix == ".png" else {"Date": None, "Creator": None}
-    with A.figure_style():
-        fig.savefig(path, dpi=120, metadata=meta)
+    save_figure(fig, path, style="comparison", dpi=120)
 
 
 def test_figure_is_returned_and_its_bytes_are_stable(small, tmp_path):

@@ -10,15 +10,14 @@ with the library defaults, signs as produced (sum_positive).
 
 from __future__ import annotations
 
-import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
 
 from actiondecomp.conventions import JOINTS
 from actiondecomp.decompose import decompose_many, decomposition_table
+from actiondecomp.plotting import save_figure
 from actiondecomp.realism import (
-    SAVE_RC,
     STAT_COLUMNS,
     align_signs,
     common_axes,
@@ -138,13 +137,11 @@ def test_align_signs_flips_against_the_axis():
 def test_figures_are_figures_and_byte_stable(cohort, table, tmp_path):
     real = table.iloc[:5].reset_index(drop=True)
     stats = spatial_statistics({"simulated": table, "real": real})
-    metadata = {"Software": None}
     blobs = []
     for name in "ab":
         fig = plot_spatial_realism(stats)
         assert len(fig.axes) == 8
-        with matplotlib.rc_context(SAVE_RC):
-            fig.savefig(tmp_path / f"{name}.png", dpi=80, metadata=metadata)
+        save_figure(fig, tmp_path / f"{name}.png", style="realism", dpi=80)
         blobs.append((tmp_path / f"{name}.png").read_bytes())
     assert blobs[0] == blobs[1] and len(blobs[0]) > 10_000
     plain = plot_realism(cohort)

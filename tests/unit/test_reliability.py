@@ -398,7 +398,7 @@ def _limited(code: str, *args, limit: int = 4000) -> subprocess.CompletedProcess
 def test_the_importer_command_past_the_file_size_limit_prints_one_line(tmp_path, jumps):
     rows = rows_for(tmp_path, jumps, n=2)
     man = manifest_of(tmp_path, rows)
-    proc = _limited("from actiondecomp.importer.cli import main; sys.exit(main(sys.argv[1:]))",
+    proc = _limited("from actiondecomp.cli import main; sys.exit(main(['import', *sys.argv[1:]]))",
                     str(man), str(tmp_path / "out"))
     assert proc.returncode == 1, proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("file too large") and "Traceback" not in proc.stderr

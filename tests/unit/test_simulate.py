@@ -348,18 +348,15 @@ def test_decomposition_reconstructs_every_population(cohort):
 
 
 def test_realism_figure_is_stable(cohort, tmp_path):
-    import matplotlib
+    from actiondecomp.plotting import save_figure
+    from actiondecomp.realism import plot_realism
 
-    from actiondecomp.realism import SAVE_RC, plot_realism
-
-    metadata = {".png": {"Software": None}, ".svg": {"Date": None, "Creator": None}}
     for suffix in (".png", ".svg"):
         paths = [tmp_path / f"{name}{suffix}" for name in "ab"]
         for path in paths:
             fig = plot_realism(cohort)
             assert len(fig.axes) == 3
-            with matplotlib.rc_context(SAVE_RC):
-                fig.savefig(path, dpi=120, metadata=metadata[suffix])
+            save_figure(fig, path, style="realism", dpi=120)
         a, b = (p.read_bytes() for p in paths)
         assert len(a) > 10_000
         assert a == b, suffix

@@ -350,11 +350,11 @@ def _spm_null_figure(variables=None):
 def test_spm_x_labels_stay_inside_the_figure_and_apart():
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from actiondecomp.figures import rc_params
     from actiondecomp.jumps import axis_text
+    from actiondecomp.plotting import rc_params
 
     res, fig = _spm_null_figure()
-    with __import__("matplotlib").rc_context(rc_params()):
+    with __import__("matplotlib").rc_context(rc_params("paper")):
         FigureCanvasAgg(fig).draw()
         renderer = fig.canvas.get_renderer()
         labels = [ax.xaxis.label for ax in fig.axes if ax.xaxis.label.get_text()]

@@ -1,4 +1,3 @@
-import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
@@ -14,7 +13,8 @@ from actiondecomp.stats.calibration import (
     summarise_calibration,
 )
 from actiondecomp.seeds import batch_seeds, calibration_jobs
-from actiondecomp.stats.plot import SAVE_RC, plot_calibration
+from actiondecomp.plotting import save_figure
+from actiondecomp.stats.calibration_plot import plot_calibration
 from actiondecomp.stats.synthetic import synthetic_table
 
 
@@ -130,9 +130,7 @@ def test_batch_seeds_refuses_no_cohorts_or_no_batches(n_cohorts, n_batches):
 
 
 def _save(fig, path):
-    metadata = {".png": {"Software": None}, ".svg": {"Date": None}}[path.suffix]
-    with matplotlib.rc_context(SAVE_RC):
-        fig.savefig(path, metadata=metadata, **({"dpi": 150} if path.suffix == ".png" else {}))
+    save_figure(fig, path, style="calibration")
     return path.read_bytes()
 
 
@@ -172,16 +170,18 @@ def test_simulated_cohort_end_to_end():
     assert np.isfinite(out.loc[out["contrast"] == "omnibus", "p"]).all()
 
 
-def test_an_unknown_search_is_refused_before_any_cohort_runs():
+def test_an_unknown_search_is_refused():
+    from actiondecomp.stats.calibration import search_options
+
     with pytest.raises(ValueError, match="search must be one of 'study', 'light', got 'quick'"):
-        calibration_batch([0], "null", search="quick")
+        search_options("quick")
 
 
 def test_command_line_writes_summary_and_figure(tmp_path):
-    from actiondecomp.stats.cli import main
+    from actiondecomp.cli import main
 
     csv, fig = tmp_path / "out" / "calibration.csv", tmp_path / "fig" / "calibration.png"
-    assert main(["--n-cohorts", "2", "--source", "synthetic", "--no-lrt", "--csv", str(csv),
+    assert main(["calibration", "--n-cohorts", "2", "--source", "synthetic", "--no-lrt", "--csv", str(csv),
                  "--figure", str(fig)]) == 0
     summary = pd.read_csv(csv)
     assert tuple(summary.columns) == SUMMARY_COLUMNS

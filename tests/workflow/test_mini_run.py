@@ -250,9 +250,6 @@ def test_calibration_rule(mini_run, snakemake, mini_study):
     assert (mini_run / "results/mini/calibration/k3_N6/calibration.png").stat().st_size > 0
     # the batches ran the search calibration.search names (the mini config: "light"):
     # one cohort recomputed here with those options gives the batch's p-values
-    import functools
-
-    from actiondecomp.decompose import decompose_many
     from actiondecomp.preprocessing import Preprocessing
     from actiondecomp.simulate import SimulationConfig
     from actiondecomp.stats.calibration import calibration_batch
@@ -264,12 +261,10 @@ def test_calibration_rule(mini_run, snakemake, mini_study):
     seed = study.calibration_jobs[0]["null"][0]
     tests = config["tests"]
 
-    def p_values(fit):
-        decompose_fn = functools.partial(decompose_many, n_components=1, n_gaussians=study.n,
-                                         c_bounds=tuple(study.c_bounds),
-                                         preprocessing=Preprocessing.from_dict(study.preprocessing), fit=fit)
-        return calibration_batch([seed], "null", decompose_fn=decompose_fn,
-                                 config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
+    def p_values(estimator, fit):
+        return calibration_batch([seed], "null", n_gaussians=study.n, c_bounds=tuple(study.c_bounds),
+                                 preprocessing=Preprocessing.from_dict(study.preprocessing), estimator=estimator,
+                                 fit=fit, config=SimulationConfig.from_dict(study.simulation), parameters=tests["parameters"],
                                  classes=study.populations["class_order"], lrt=tests["lrt"],
                                  subsets=study.test_subsets, ambiguity_threshold=tests["ambiguity_threshold"],
                                  lrt_permutations=tests["lrt_permutations"])["p"].to_numpy(float)
@@ -277,9 +272,9 @@ def test_calibration_rule(mini_run, snakemake, mini_study):
     ran = batch[(batch["seed"] == seed) & (batch["mode"] == "null")]["p"].to_numpy(float)
     # the study's estimator (cohort: calibration.search is the least-squares search's)
     assert study.estimator == "cohort"
-    np.testing.assert_allclose(ran, p_values(None), rtol=1e-5, atol=1e-8)
+    np.testing.assert_allclose(ran, p_values("cohort", None), rtol=1e-5, atol=1e-8)
     # the least-squares search gives other p-values, so the check above tells the two apart
-    assert not np.allclose(ran, p_values(study.calibration_fit), rtol=1e-5, atol=1e-8, equal_nan=True)
+    assert not np.allclose(ran, p_values("lsq", study.calibration_fit), rtol=1e-5, atol=1e-8, equal_nan=True)
 
 
 def _write_capture_files(bundle, folder: Path) -> Path:

@@ -289,7 +289,7 @@ def compare_gaussian_jobs():
 
 def shared_fixed_fits(wildcards):
     """The decomposition's chunk fits when this compare_gaussians job fits the study's
-    own model (fixed widths, the study's k and N): compare_fit.py reads them instead of
+    own model (fixed widths, the study's k and N): compare_gaussians.py reads them instead of
     fitting those series again (and fits them itself if the comparison's cohort is
     not the decomposition's)."""
     if STUDY.estimator != "lsq":

@@ -41,7 +41,7 @@ rule compare_gaussians:
         orders=lambda wc: compare_gaussian_jobs()[int(wc.job)],
         n_gaussians=N,
     script:
-        "../scripts/compare_fit.py"
+        "../scripts/compare_gaussians.py"
 
 
 rule compare_linear:
@@ -59,7 +59,7 @@ rule compare_linear:
         **COMPARE_PARAMS,
         orders={m: STUDY.compare["orders"][m] for m in ("fourier", "bspline", "pca")},
     script:
-        "../scripts/compare_fit.py"
+        "../scripts/compare_linear.py"
 
 
 rule compare_models:

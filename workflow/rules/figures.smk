@@ -20,7 +20,7 @@ rule reconstruction_quality:
     params:
         populations=POPULATIONS,
     script:
-        "../scripts/fig4_reconstruction.py"
+        "../scripts/reconstruction_quality.py"
 
 
 rule spatial_basis:
@@ -42,7 +42,7 @@ rule spatial_basis:
     params:
         populations=POPULATIONS,
     script:
-        "../scripts/fig6_spatial_basis.py"
+        "../scripts/spatial_basis.py"
 
 
 rule sweep_summary:
@@ -69,7 +69,7 @@ rule sweep_summary:
         sweep_fit=STUDY.sweep_fit,
         fit=STUDY.fit,
     script:
-        "../scripts/fig5_sweep.py"
+        "../scripts/sweep_summary.py"
 
 
 # Fig. 7's caption lists every bandwidth, so the rule writes it; report() takes
@@ -121,4 +121,4 @@ rule st1_densities:
         subsets=STUDY.test_subsets,
         ambiguity_threshold=config["tests"]["ambiguity_threshold"],
     script:
-        "../scripts/fig7_st1.py"
+        "../scripts/st1_densities.py"

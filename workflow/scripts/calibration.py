@@ -3,8 +3,9 @@
 import pandas as pd
 
 from actiondecomp.stats.calibration import summarise_calibration
-from actiondecomp.stats.plot import SAVE_RC, plot_calibration
-from actiondecomp.pipeline import read_table, run_script, save_figure, write_csv
+from actiondecomp.stats.calibration_plot import plot_calibration
+from actiondecomp.pipeline import read_table, run_script, write_csv
+from actiondecomp.plotting import save_figure
 
 
 def main(smk):
@@ -12,7 +13,7 @@ def main(smk):
     summary = summarise_calibration(raw[raw["mode"] == "null"], raw[raw["mode"] == "effect"],
                                     alpha=smk.params.alpha)
     write_csv(summary, smk.output.table)
-    save_figure(plot_calibration(summary), smk.output.png, smk.output.svg, rc=SAVE_RC)
+    save_figure(plot_calibration(summary), smk.output.png, smk.output.svg, style="calibration")
 
 
 run_script(snakemake, main)  # noqa: F821 - injected by Snakemake

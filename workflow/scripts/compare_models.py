@@ -3,7 +3,8 @@
 import time
 
 from actiondecomp import models as M
-from actiondecomp.pipeline import run_script, save_figure, write_csv
+from actiondecomp.pipeline import run_script, write_csv
+from actiondecomp.plotting import save_figure
 
 
 def main(smk):
@@ -24,8 +25,7 @@ def main(smk):
                                     n_boot=p.n_boot, classes=pops["class_order"])
     print(f"discrimination of {disc['feature_set'].nunique()} feature sets in {time.perf_counter() - t0:.1f} s")
     write_csv(disc, smk.output.discrimination)
-    with M.figure_style():
-        save_figure(M.plot_model_comparison(table, disc), smk.output.png, smk.output.svg, dpi=120)
+    save_figure(M.plot_model_comparison(table, disc), smk.output.png, smk.output.svg, style="comparison", dpi=120)
 
 
 run_script(snakemake, main)  # noqa: F821 - injected by Snakemake

@@ -1,6 +1,7 @@
-"""``python -m actiondecomp.importer MANIFEST OUT_BUNDLE [--option K=V ...] [--options-json JSON]``.
+"""The ``actiondecomp import MANIFEST OUT_BUNDLE [--option K=V ...] [--options-json JSON]`` command.
 
-Also the ``actiondecomp import`` subcommand (`actiondecomp.cli`).  Bad input
+Its arguments and what it runs; the command line itself is `actiondecomp.cli`
+(``python -m actiondecomp.importer`` is the same command).  Bad input
 prints one line ``FILE: trial ID: PROBLEM`` per problem to stderr (every bad
 row of the manifest and every unreadable capture at once) and exits with
 status 1, having written nothing; so does an output that cannot be written
@@ -21,7 +22,7 @@ from .manifest import import_manifest
 from .readers import TrialImportError, decode_text, read_bytes
 from .trial import TrialImportWarning
 
-__all__ = ["EPILOG", "add_arguments", "run", "main"]
+__all__ = ["EPILOG", "add_arguments", "run"]
 
 
 def _parse_options_json(text: str) -> dict:
@@ -89,10 +90,11 @@ options (--option KEY=VALUE, or a manifest column of the same name):
   every option and its default: python -m pydoc actiondecomp.importer.options
 
 examples:
-  python -m actiondecomp.importer data/trials.csv data/bundle
-  python -m actiondecomp.importer data/trials.csv data/bundle --option jump_type=drop
-  python -m actiondecomp.importer data/trials.csv data/bundle --option frame_rate=200 --option side=right \\
+  actiondecomp import data/trials.csv data/bundle
+  actiondecomp import data/trials.csv data/bundle --option jump_type=drop
+  actiondecomp import data/trials.csv data/bundle --option frame_rate=200 --option side=right \\
       --option mirror_missing_side=true
+  (python -m actiondecomp.importer ... is the same command)
 """
 
 
@@ -119,11 +121,3 @@ def run(args: argparse.Namespace) -> int:
         return 1
     print(f"wrote {len(bundle)} trial(s) to {args.out_bundle}")
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Import MANIFEST into OUT_BUNDLE; exit status 1 on bad input, 2 on a usage error."""
-    ap = argparse.ArgumentParser(prog="python -m actiondecomp.importer",
-                                 description="Import motion capture listed in a manifest CSV into a trial bundle.",
-                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    return run(add_arguments(ap).parse_args(argv))

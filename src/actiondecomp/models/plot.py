@@ -1,29 +1,14 @@
-"""The model-comparison figure (a matplotlib Figure; saving it is the caller's)."""
+"""The model-comparison figure (a matplotlib Figure, drawn in the style ``"comparison"`` of
+`actiondecomp.plotting`; saving it is the caller's, under the same style)."""
 
 from __future__ import annotations
-
-from contextlib import contextmanager
 
 import numpy as np
 import pandas as pd
 
+from ..plotting import figure_style
 from .comparison import summarise_comparison
 from .registry import MODEL_LABELS, MODELS
-
-# rcParams the figure is drawn under; svg.hashsalt fixes the SVG ids, so the bytes are stable
-SAVE_RC = {"svg.hashsalt": "actiondecomp-model-comparison", "svg.fonttype": "path", "path.simplify": False}
-
-
-@contextmanager
-def figure_style():
-    """The style the figure is drawn in (SAVE_RC, seaborn "whitegrid"). Save the figure
-    inside it too: matplotlib reads some of it only when drawing (ticks, SVG ids)."""
-    import matplotlib
-    import seaborn as sns
-
-    with matplotlib.rc_context(SAVE_RC), sns.axes_style("whitegrid"):
-        yield
-
 
 _MARKERS = {"gaussian_fixed": "o", "gaussian_free": "D", "fourier": "s", "bspline": "^", "pca": "X"}
 
@@ -36,8 +21,8 @@ def plot_model_comparison(df: pd.DataFrame, discrimination: pd.DataFrame | None 
     rank-k ceiling as a dotted line. Middle: 1 - R^2 (log axis) of the median and
     the 5th-percentile (worst) trial. Right, when `discrimination`
     (`compare_discrimination` output) is given: LOPO balanced accuracy with 95 %
-    bootstrap intervals per feature set, chance dashed. For stable bytes save it
-    inside `figure_style()` with no date/software metadata.
+    bootstrap intervals per feature set, chance dashed. For stable bytes save it with
+    ``plotting.save_figure(fig, path, style="comparison")``.
     """
     import seaborn as sns
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -47,7 +32,7 @@ def plot_model_comparison(df: pd.DataFrame, discrimination: pd.DataFrame | None 
     med = df.groupby(["model", "order"], sort=False)["r2_trial"].median()
     s["r2_median"] = [med[(m, o)] for m, o in zip(s["model"], s["order"])]
     models = [m for m in MODELS if m in set(s["model"])]
-    with figure_style():
+    with figure_style("comparison"):
         palette = dict(zip(MODELS, sns.color_palette("colorblind", len(MODELS))))
         n_pan = 3 if discrimination is not None and len(discrimination) else 2
         fig = Figure(figsize=(5.2 * n_pan, 4.4), layout="constrained")

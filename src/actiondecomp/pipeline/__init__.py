@@ -7,7 +7,7 @@ workflow's scripts are ``run_script(snakemake, main)`` around a few library
 calls.  Science modules never import this package.
 
     io          atomic_path, remove_stale_temporaries, write_csv / write_text / write_json,
-                read_table, save_figure
+                read_table (figures are saved by `actiondecomp.plotting.save_figure`)
     runner      run_script, set_threads, error_line, system_error_line
     chunks      chunk_ranges, chunk_label
     config      check_fit_sections, check_fit_section, check_schema, check_config (the config,
@@ -41,13 +41,10 @@ _LAZY = {
     "readable_validation_error": "config",
     "simulation_settings": "config",
     "strict_validator": "config",
-    "FIGURE_METADATA": "io",
-    "FIGURE_RC": "io",
     "FLOAT_FORMAT": "io",
     "atomic_path": "io",
     "read_table": "io",
     "remove_stale_temporaries": "io",
-    "save_figure": "io",
     "write_csv": "io",
     "write_json": "io",
     "write_text": "io",
@@ -70,7 +67,6 @@ _LAZY = {
 
 __all__ = [
     "atomic_path", "remove_stale_temporaries", "FLOAT_FORMAT", "write_csv", "read_table", "write_text", "write_json",
-    "FIGURE_METADATA", "FIGURE_RC", "save_figure",
     "BAD_INPUT", "SYSTEM_ERRORS", "error_line", "system_error_line", "run_script", "set_threads",
     "chunk_ranges", "chunk_label",
     "FIT_SECTIONS", "check_fit_section", "check_fit_sections", "check_schema", "check_config", "coerce_cli_strings",

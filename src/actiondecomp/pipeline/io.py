@@ -1,4 +1,5 @@
-"""Writing and reading the workflow's files: atomically, and byte for byte reproducibly.
+"""Writing and reading the workflow's files: atomically, and byte for byte reproducibly
+(figures: `actiondecomp.plotting.save_figure`).
 
 `atomic_path` yields a temporary name in the output's own directory (same
 suffix, so writers that look at the extension still work; a fixed tag no user
@@ -17,7 +18,6 @@ import contextlib
 import csv
 import json
 import os
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +27,7 @@ from ..bundle import BUNDLE_FILES
 from ..tempnames import atomic_file, remove_temporary, stale_temporaries
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "FLOAT_FORMAT", "write_csv", "read_table", "write_text",
-           "write_json", "FIGURE_METADATA", "FIGURE_RC", "save_figure"]
+           "write_json"]
 
 def _check_path(path) -> Path:
     if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
@@ -131,55 +131,3 @@ def _json_default(o):
     if isinstance(o, (np.ndarray, tuple, set)):
         return list(o)
     return str(o)
-
-
-# Metadata per file type that leaves the bytes depending on the figure alone:
-# no software version, no date.
-FIGURE_METADATA = {
-    ".png": {"Software": None},
-    # The SVG writer names its software field "Creator" and rejects "Software".
-    ".svg": {"Date": None, "Creator": None},
-    ".pdf": {"Creator": None, "Producer": None, "CreationDate": None},
-}
-# svg.hashsalt fixes the ids of clip paths and markers (random by default);
-# text as paths keeps the SVG independent of the viewer's fonts.
-FIGURE_RC = {"svg.hashsalt": "actiondecomp", "svg.fonttype": "path"}
-
-
-def save_figure(fig, *paths, dpi: int = 150, rc: dict | None = None) -> list[Path]:
-    """Save a matplotlib Figure to every path (.png, .svg, .pdf), atomically, then close it.
-
-    fig: `matplotlib.figure.Figure`.
-    paths: output files, written in the given order (a figure's layout can move
-        by a fraction of a point between its first and later draws, so the
-        order is part of what makes the bytes reproducible).
-    dpi: dots per inch of PNG outputs; SVG and PDF are written at the figure's
-        own dpi.
-    rc: rcParams in force while drawing, on top of `FIGURE_RC`: the style the
-        figure was built under (ticks and layout are computed when drawn), and
-        its ``svg.hashsalt``.
-    Every file is written to a temporary sibling; all are renamed into place
-    only when all were drawn, so an error leaves no output and no temporary
-    file.  A figure made with pyplot is closed (released from pyplot's
-    registry).  Returns the paths.
-    """
-    import matplotlib
-
-    if not paths:
-        raise ValueError("save_figure: no output path given")
-    paths = [Path(p) for p in paths]
-    bad = [str(p) for p in paths if p.suffix.lower() not in FIGURE_METADATA]
-    if bad:
-        raise ValueError(f"{bad[0]}: unsupported figure format (use one of {', '.join(FIGURE_METADATA)})")
-    try:
-        with matplotlib.rc_context({**FIGURE_RC, **(rc or {})}), contextlib.ExitStack() as outputs:
-            for path in paths:
-                suffix = path.suffix.lower()
-                tmp = outputs.enter_context(atomic_path(path))
-                kw = {"dpi": dpi} if suffix == ".png" else {}
-                fig.savefig(tmp, format=suffix[1:], metadata=FIGURE_METADATA[suffix], **kw)
-    finally:
-        pyplot = sys.modules.get("matplotlib.pyplot")  # only if pyplot is in use: it may manage fig
-        if pyplot is not None:
-            pyplot.close(fig)
-    return paths

@@ -15,9 +15,9 @@ gives the comparison the statistics a reviewer would ask for:
   is unambiguous (subsets: ``ambiguity_i >= 1.01``); `tests_markdown`
   (report) renders the table, opening with the design and its warnings.
 - `calibration_batch` (calibration; its seeds: `actiondecomp.seeds`), `summarise_calibration`
-  (rates), `plot_calibration` (plot, returns a Figure): false-positive rate and
-  power of every test over simulated cohorts; ``python -m actiondecomp.stats``
-  (cli) runs one.
+  (calibration_rates), `plot_calibration` (calibration_plot, returns a Figure): false-positive
+  rate and power of every test over simulated cohorts; ``actiondecomp calibration``
+  (calibration_cli; also ``python -m actiondecomp.stats``) runs one.
 - `discriminate`, `lopo_folds` (discrimination): leave-one-participant-out
   classification of developmental class with a shrinkage LDA.
 - `synthetic_table` (synthetic): hierarchical parameter tables with known truth,
@@ -35,7 +35,7 @@ _LAZY = {
     "DENSITY_COLUMNS": "kde",
     "DISCRIMINATION_COLUMNS": "discrimination",
     "MIN_PARTICIPANTS": "subsets",
-    "OMNIBUS_TESTS": "rates",
+    "OMNIBUS_TESTS": "calibration_rates",
     "SUBSETS": "subsets",
     "TEST_COLUMNS": "results",
     "balanced_accuracy": "discrimination",
@@ -49,11 +49,11 @@ _LAZY = {
     "lopo_folds": "discrimination",
     "lopo_predict": "discrimination",
     "matlab_normal_reference_bandwidth": "kde",
-    "plot_calibration": "plot",
+    "plot_calibration": "calibration_plot",
     "simulated_table": "calibration",
     "subset_densities": "kde",
     "subset_trials": "subsets",
-    "summarise_calibration": "rates",
+    "summarise_calibration": "calibration_rates",
     "synthetic_table": "synthetic",
     "tests_markdown": "report",
 }

@@ -1,5 +1,7 @@
-"""``python -m actiondecomp.stats``: run a calibration (see `cli.main`)."""
+"""``python -m actiondecomp.stats``: the same as ``actiondecomp calibration`` (`calibration_cli`)."""
 
-from .cli import main
+import sys
 
-raise SystemExit(main())
+from ..cli import main
+
+raise SystemExit(main(["calibration", *sys.argv[1:]]))

@@ -15,8 +15,13 @@ a few jobs::
 
 A cohort is, by default, `actiondecomp.simulate.simulate_cohort(seed=s,
 effects="none"|"default")` decomposed by `actiondecomp.decompose.decompose_many`
-(3 components, 6 Gaussians) into the decomposition table; ``table_fn`` replaces
-that with any seed -> table function (e.g. `synthetic_table`, for tests).
+(6 Gaussians, least-squares fits with the library's defaults, or the decomposition
+settings given)
+into the decomposition table; ``table_fn`` replaces that with any seed -> table
+function (e.g. `synthetic_table`, for tests).  The workflow's batches
+(``snakemake calibration``) and the command line (``actiondecomp calibration``)
+both run `calibration_batch`, with the study's settings or the command line's.
+
 
 Monte-Carlo uncertainty: the FPR estimated from M0 cohorts has SE
 sqrt(0.05 * 0.95 / M0): 0.015 at M0 = 200, 0.007 at M0 = 1000 (then a test
@@ -24,12 +29,14 @@ with a true rate of 0.05 lands in [0.035, 0.065] with probability ~0.97); the
 summary carries Wilson 95 % intervals.  `actiondecomp.seeds.calibration_jobs`
 splits M0 null and M1 effect seeds into the workflow's batch jobs.
 
-This module runs the cohorts (`calibration_batch`, `simulated_table`); the rates are computed in `rates` (`summarise_calibration`), the
-figure is drawn by `plot` (`plot_calibration`), both re-exported here.
+This module runs the cohorts (`calibration_batch`, `simulated_table`); the rates
+are computed in `calibration_rates` (`summarise_calibration`), the figure is drawn by
+`calibration_plot` (`plot_calibration`), both re-exported here.
 
-Command line (`cli`; writes the summary CSV, the raw per-cohort p-values and the figure)::
+Command line (`calibration_cli`; writes the summary CSV, the raw per-cohort
+p-values and the figure; ``python -m actiondecomp.stats`` is the same command)::
 
-    python -m actiondecomp.stats --n-cohorts 200 \
+    actiondecomp calibration --n-cohorts 200 \
         --csv docs/calibration.csv --figure docs/figures/calibration.png
 """
 
@@ -45,8 +52,8 @@ from ..gaussians.fit import AMBIGUOUS
 from ..conventions import DEV_CLASSES
 from .comparisons import compare_classes
 from .subsets import SUBSETS
-from .plot import TEST_LABELS, plot_calibration
-from .rates import OMNIBUS_TESTS, SUMMARY_COLUMNS, summarise_calibration, wilson_interval
+from .calibration_plot import TEST_LABELS, plot_calibration
+from .calibration_rates import OMNIBUS_TESTS, SUMMARY_COLUMNS, summarise_calibration, wilson_interval
 
 __all__ = [
     "BATCH_COLUMNS",
@@ -104,19 +111,21 @@ def simulated_table(
     mode: str,
     *,
     config=None,
-    decompose_fn: Callable | None = None,
     n_components: int = 3,
     n_gaussians: int = 6,
-    search: str = "study",
+    c_bounds=(-1.0, 1.0),
+    preprocessing=None,
+    estimator: str | None = "lsq",
+    fit=None,
 ) -> pd.DataFrame:
     """Decomposition table (one row per trial) of one simulated cohort.
 
     mode "null" simulates effects="none", "effect" effects="default"; config: an
-    optional `SimulationConfig` whose seed/effects are replaced.  decompose_fn:
-    list of (T, 6) arrays in degrees -> list of Decomposition (default
-    ``decompose_many(Ys, n_components, n_gaussians)`` with the library's fit
-    options and the overrides of the named search, "study" (none) or "light",
-    of `actiondecomp.gaussians.options.SEARCHES`).
+    optional `SimulationConfig` whose seed/effects are replaced.  n_components,
+    n_gaussians, c_bounds, preprocessing, estimator, fit: as in
+    `actiondecomp.decompose_many` (fit: `FitOptions` of the least-squares search,
+    e.g. `search_options` of a named search), except that the estimator is "lsq"
+    unless given (the workflow passes the study's).
     SB-i and ST-i of a trial do not depend on how many components are kept (the
     SVD's i-th vector and the fit of z_i are the same), so a table for ST-1 tests
     can be made with n_components=1 at a third of the cost; the ST-1 parameters
@@ -131,11 +140,8 @@ def simulated_table(
         bundle = simulate_cohort(seed=int(seed), effects=effects)
     else:
         bundle = simulate_cohort(config, seed=int(seed), effects=effects)
-    if decompose_fn is None:
-        decs = decompose_many(bundle.angles, n_components=n_components, n_gaussians=n_gaussians,
-                              fit=search_options(search))
-    else:
-        decs = decompose_fn(bundle.angles)
+    decs = decompose_many(bundle.angles, n_components=n_components, n_gaussians=n_gaussians, c_bounds=c_bounds,
+                          preprocessing=preprocessing, estimator=estimator, fit=fit)
     return decomposition_table(bundle.trials, decs)
 
 
@@ -144,22 +150,26 @@ def calibration_batch(
     mode: str,
     *,
     table_fn: Callable[[int, str], pd.DataFrame] | None = None,
-    decompose_fn: Callable | None = None,
     config=None,
+    n_gaussians: int = 6,
+    c_bounds=(-1.0, 1.0),
+    preprocessing=None,
+    estimator: str | None = "lsq",
+    fit=None,
     parameters: Sequence[str] = ("c_1_2", "c_1_6"),
     classes: Sequence[str] = DEV_CLASSES,
     lrt: bool = True,
     subsets: Sequence[str] = SUBSETS,
     ambiguity_threshold: float = AMBIGUOUS,
     lrt_permutations: int = 999,
-    search: str = "study",
 ) -> pd.DataFrame:
     """Per-cohort p-values of every test for the given seeds, one mode.
 
     table_fn(seed, mode) -> decomposition table; default `simulated_table` with
-    decompose_fn, config and search, keeping only as many components as ``parameters``
-    name (`components_needed`: 1 for the ST-1 defaults) because the
-    decomposition is ~97 % of a cohort's cost.  subsets, ambiguity_threshold,
+    config and the decomposition settings (n_gaussians, c_bounds, preprocessing,
+    estimator, fit), keeping only as many components as ``parameters`` name
+    (`components_needed`: 1 for the ST-1 defaults) because the decomposition is
+    ~97 % of a cohort's cost.  subsets, ambiguity_threshold,
     lrt_permutations: as in `compare_classes` (the LRT's permutations are seeded
     by the cohort's seed).  Returns `BATCH_COLUMNS`: one row per (seed,
     subset, parameter, test, contrast) with p and Holm p_adjusted, ``boundary``
@@ -173,12 +183,11 @@ def calibration_batch(
     """
     mode = _mode(mode)
     if table_fn is None:
-        search_options(search)  # an unknown name is refused here, not recorded as a failed cohort
         k = components_needed(parameters)
 
         def table_fn(seed, m):
-            return simulated_table(seed, m, config=config, decompose_fn=decompose_fn, n_components=k,
-                                   search=search)
+            return simulated_table(seed, m, config=config, n_components=k, n_gaussians=n_gaussians,
+                                   c_bounds=c_bounds, preprocessing=preprocessing, estimator=estimator, fit=fit)
     frames = []
     for seed in seeds:
         seed = int(seed)

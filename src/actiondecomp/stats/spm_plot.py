@@ -14,7 +14,7 @@ Figure; writing it is the caller's.  One column per variable (four per row):
 
 The events at 0 % and 100 % of the jump are named once, under the figure.
 
-Draw or save it under `actiondecomp.figures.rc_params()`.
+Drawn in the style ``"paper"`` of `actiondecomp.plotting`; save it under the same style.
 """
 
 from __future__ import annotations
@@ -25,8 +25,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from ..figures import CLASS_LABELS, rc_params
+from ..figures import CLASS_LABELS
 from ..jumps import axis_text
+from ..plotting import rc_params
 from .spm_report import variable_label
 
 if TYPE_CHECKING:
@@ -70,7 +71,7 @@ def plot_spm(curves: pd.DataFrame, statistic: pd.DataFrame, clusters: pd.DataFra
     n_blocks = int(np.ceil(max(len(variables), 1) / n_cols))
     strip = 0.35 + 0.3 * max(len(pairs), 1)
     ratios = [3.0, 2.0, strip] * n_blocks
-    with matplotlib.rc_context(rc_params()):
+    with matplotlib.rc_context(rc_params("paper")):
         fig = Figure(figsize=(3.3 * n_cols, (5.0 + 0.3 * strip) * n_blocks + 0.5), layout="constrained")
         FigureCanvasAgg(fig)
         grid = fig.add_gridspec(3 * n_blocks, n_cols, height_ratios=ratios)

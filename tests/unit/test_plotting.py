@@ -1,4 +1,5 @@
-"""The pipeline's writers: save_figure (atomic, reproducible bytes, one place for figure metadata)."""
+"""The one figure saver, actiondecomp.plotting.save_figure (atomic, reproducible bytes, one place for figure
+metadata), and its styles."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import sys
 
 import pytest
 
-from actiondecomp.pipeline import FIGURE_METADATA, save_figure
+from actiondecomp.plotting import FIGURE_METADATA, STYLES, rc_params, save_figure
 
 
 def _figure(title="t"):
@@ -101,3 +102,21 @@ def test_pyplot_figure_is_closed(tmp_path):
     save_figure(fig, tmp_path / "f.png")
     assert not plt.fignum_exists(fig.number)
     assert "matplotlib.pyplot" in sys.modules
+
+
+def test_every_style_is_the_base_and_its_own_settings():
+    for name, settings in STYLES.items():
+        rc = rc_params(name)
+        assert rc["svg.fonttype"] == "path"
+        assert rc["svg.hashsalt"] == settings.get("svg.hashsalt", "actiondecomp"), name
+        assert rc["axes.grid"] is True  # seaborn's whitegrid
+    assert rc_params(None) == {"svg.hashsalt": "actiondecomp", "svg.fonttype": "path"}
+    with pytest.raises(ValueError, match="style must be one of 'paper'"):
+        rc_params("poster")
+
+
+def test_the_style_is_in_force_while_saving(tmp_path):
+    # the SVG's ids come from the salt of the style named when saving
+    save_figure(_figure(), tmp_path / "paper.svg", style="paper")
+    save_figure(_figure(), tmp_path / "base.svg")
+    assert (tmp_path / "paper.svg").read_bytes() != (tmp_path / "base.svg").read_bytes()

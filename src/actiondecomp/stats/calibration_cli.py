@@ -1,12 +1,16 @@
-"""False-positive rate and power of the class tests over simulated cohorts.
+"""The ``actiondecomp calibration`` command: false-positive rate and power of the class tests.
 
-The command line: ``python -m actiondecomp.stats`` runs a whole calibration in
-one process (see `calibration`): null and effect cohorts, the summary of
-`rates`, and optionally the summary CSV, the raw per-cohort p-values and the
-figure of `plot`::
+One process runs a whole calibration (`calibration.calibration_batch`): null and
+effect cohorts, the summary of `calibration_rates`, and optionally the summary
+CSV, the raw per-cohort p-values and the figure of `calibration_plot`
+(``python -m actiondecomp.stats`` is the same command)::
 
-    python -m actiondecomp.stats --n-cohorts 200 \
+    actiondecomp calibration --n-cohorts 200 \
         --csv docs/calibration.csv --figure docs/figures/calibration.png
+
+The cohorts are decomposed with 6 Gaussians by the least-squares search
+``--search`` names; the workflow's ``snakemake calibration`` runs the same
+`calibration_batch` with the study's settings.
 """
 
 from __future__ import annotations
@@ -15,24 +19,13 @@ import argparse
 import contextlib
 import math
 import time
-from collections.abc import Sequence
 from pathlib import Path
 
-import pandas as pd
-
 from ..gaussians.options import SEARCHES
+from ..plotting import FIGURE_METADATA
 from ..tempnames import atomic_file
-from .calibration import calibration_batch
-from .plot import SAVE_RC, plot_calibration
-from .rates import summarise_calibration
-from .synthetic import synthetic_table
 
-# Deterministic file metadata per format: no software, date or producer fields.
-_METADATA = {
-    ".png": {"Software": None},
-    ".svg": {"Date": None},
-    ".pdf": {"CreationDate": None, "Producer": None, "Creator": None},
-}
+__all__ = ["add_arguments", "run"]
 
 
 def _int_at_least(lo: int):
@@ -59,7 +52,7 @@ def _alpha(text: str) -> float:
 
 def _figure_path(text: str) -> Path:
     path = Path(text)
-    if path.suffix.lower() not in _METADATA:
+    if path.suffix.lower() not in FIGURE_METADATA:
         raise argparse.ArgumentTypeError(f"{text}: unsupported figure type (use .png, .svg or .pdf)")
     return path
 
@@ -72,23 +65,12 @@ def _atomic(path: Path):
         yield tmp
 
 
-def _save_figure(fig, path: Path) -> None:
-    # The command line writes its own figure: the workflow saves through its pipeline instead.
-    import matplotlib
-
-    suffix = path.suffix.lower()
-    if suffix not in _METADATA:
-        raise ValueError(f"unsupported figure type {suffix!r} (png, svg or pdf)")
-    with matplotlib.rc_context(SAVE_RC), _atomic(path) as tmp:
-        if suffix == ".png":
-            fig.savefig(tmp, format="png", dpi=150, metadata=_METADATA[suffix])
-        else:
-            fig.savefig(tmp, format=suffix[1:], metadata=_METADATA[suffix])
+DESCRIPTION = "False-positive rate and power of the class tests over simulated cohorts."
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run a whole calibration in one process; ``argv`` as on the command line (see module doc)."""
-    parser = argparse.ArgumentParser(prog="python -m actiondecomp.stats", description=__doc__.split("\n")[0])
+def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The calibration's arguments on ``parser``; ``parser.error`` is called by `run` for
+    outputs that clash."""
     parser.add_argument("--n-cohorts", type=_int_at_least(1), default=200, help="cohorts per mode (>= 1)")
     parser.add_argument("--n-null-cohorts", type=_int_at_least(1), default=None,
                         help="null cohorts, if different (a sharper false-positive rate)")
@@ -103,22 +85,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--csv", type=Path, help="summary table output")
     parser.add_argument("--raw", type=Path, help="per-cohort p-values output (csv)")
     parser.add_argument("--figure", type=_figure_path, help="figure output (.png/.svg/.pdf)")
-    args = parser.parse_args(argv)
+    parser.set_defaults(usage_error=parser.error)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a whole calibration in one process (module docstring); returns the exit status."""
+    # the statistics load when a calibration runs, not when the command line is parsed
+    import pandas as pd
+
+    from ..plotting import save_figure
+    from .calibration import calibration_batch, search_options
+    from .calibration_plot import plot_calibration
+    from .calibration_rates import summarise_calibration
+    from .synthetic import synthetic_table
+
     outputs = [p for p in (args.csv, args.raw, args.figure) if p is not None]
     if len({p.resolve() for p in outputs}) < len(outputs):
-        parser.error("--csv, --raw and --figure must be different files")
+        args.usage_error("--csv, --raw and --figure must be different files")
 
     table_fn = None
     if args.source == "synthetic":
         def table_fn(seed, mode):
             return synthetic_table(seed, "none" if mode == "null" else "default")
+    fit = search_options(args.search)
     seeds = range(args.start, args.start + args.n_cohorts)
     n_null = args.n_cohorts if args.n_null_cohorts is None else args.n_null_cohorts
     t0 = time.process_time()
     null = calibration_batch(range(args.start, args.start + n_null), "null", table_fn=table_fn,
-                             lrt=not args.no_lrt, search=args.search)
+                             lrt=not args.no_lrt, fit=fit)
     t1 = time.process_time()
-    eff = calibration_batch(seeds, "effect", table_fn=table_fn, lrt=not args.no_lrt, search=args.search)
+    eff = calibration_batch(seeds, "effect", table_fn=table_fn, lrt=not args.no_lrt, fit=fit)
     t2 = time.process_time()
     summary = summarise_calibration(null, eff, alpha=args.alpha)
     n_err = int((null["test"] == "error").sum() + (eff["test"] == "error").sum())
@@ -131,5 +128,5 @@ def main(argv: Sequence[str] | None = None) -> int:
         with _atomic(args.raw) as tmp:
             pd.concat([null, eff], ignore_index=True).to_csv(tmp, index=False, float_format="%.6g")
     if args.figure:
-        _save_figure(plot_calibration(summary), args.figure)
+        save_figure(plot_calibration(summary), args.figure, style="calibration")
     return 0

@@ -1,4 +1,4 @@
-"""Fits of some temporal models and orders on the study's spatial basis, to one file."""
+"""Fits of the linear temporal models (Fourier, B-spline, PCA) on the study's spatial basis, to one file."""
 
 from actiondecomp import models as M
 from actiondecomp.pipeline import atomic_path, run_script, set_threads
@@ -11,13 +11,7 @@ def main(smk):
     bundle, _ = M.comparison_cohort(smk.input.bundle, p.populations)
     orders = {m: [int(o) for o in os_] for m, os_ in dict(p.orders).items()}
     timings = {}
-    # the decomposition's fits are the comparison's fixed-width fits of its N when both
-    # ran on the same trials (a cohort cut to fewer populations pools differently)
-    shared = list(getattr(smk.input, "decomposition", []))
-    fixed = M.shared_fixed_fits(shared, bundle, int(p.n_components), int(p.n_gaussians)) if shared else {}
-    if fixed:
-        print(f"gaussian_fixed order {p.n_gaussians}: the decomposition's fits ({len(shared)} chunk files)")
-    fits = M.fit_models(bundle.angles, orders, int(p.n_components), tuple(p.c_bounds), fixed_fits=fixed,
+    fits = M.fit_models(bundle.angles, orders, int(p.n_components), tuple(p.c_bounds),
                         width_bounds=tuple(p.width_bounds), fourier_closed=p.fourier_closed,
                         spline_degree=p.spline_degree, free_width_options=dict(p.free_width), timings=timings,
                         preprocessing=Preprocessing.from_dict(p.preprocessing), fit=dict(p.fit))

@@ -1,10 +1,9 @@
 """The calibration figure: false-positive rate and power of every omnibus test.
 
 `plot_calibration` draws a `rates.summarise_calibration` table and returns the
-matplotlib Figure; writing it to a file is the caller's.  Its bytes depend only
-on the data when it is saved without date or software metadata and with
-``SAVE_RC`` in effect (matplotlib reads the SVG hash salt when it writes the
-file, not when it draws).
+matplotlib Figure, drawn in the style ``"calibration"`` of `actiondecomp.plotting`;
+writing it to a file is the caller's: ``plotting.save_figure(fig, path,
+style="calibration")`` keeps its bytes depending on the data alone.
 """
 
 from __future__ import annotations
@@ -14,7 +13,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from .rates import OMNIBUS_TESTS, wilson_interval
+from ..plotting import rc_params
+from .calibration_rates import OMNIBUS_TESTS, wilson_interval
 
 TEST_LABELS = {
     "mixedlm_wald": "Mixed model\nWald F",
@@ -24,9 +24,6 @@ TEST_LABELS = {
     "naive_anova_trials": "Naive ANOVA\ntrials",
 }
 """Axis labels of the tests."""
-
-SAVE_RC = {"svg.hashsalt": "actiondecomp-calibration"}
-"""rcParams to have in effect when saving (fixed SVG ids)."""
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -38,7 +35,7 @@ def plot_calibration(calib_df: pd.DataFrame, *, band: tuple[float, float] = (0.0
     calib_df: `summarise_calibration` output (CI columns recomputed from the rates
     and counts if absent).  band: the target interval of the false-positive rate,
     shaded.  Returns the Figure (11 x 4.4 inches, Agg canvas, no pyplot state);
-    save it with ``SAVE_RC`` in effect for stable SVG bytes.
+    save it under the style ``"calibration"`` for stable bytes.
     """
     import matplotlib
     import seaborn as sns
@@ -61,9 +58,7 @@ def plot_calibration(calib_df: pd.DataFrame, *, band: tuple[float, float] = (0.0
     alpha = float(df["alpha"].iloc[0]) if len(df) else 0.05
     m = int(df["n_cohorts"].max()) if len(df) else 0
     m_eff = int(df["n_cohorts_effect"].max()) if "n_cohorts_effect" in df and len(df) else m
-    rc = {**sns.axes_style("whitegrid"), **sns.plotting_context("notebook", font_scale=0.8),
-          **SAVE_RC}
-    with matplotlib.rc_context(rc):
+    with matplotlib.rc_context(rc_params("calibration")):
         fig = Figure(figsize=(11, 4.4))
         FigureCanvasAgg(fig)
         ax_f, ax_p = fig.subplots(1, 2)

@@ -3,7 +3,8 @@
 from actiondecomp import figures
 from actiondecomp.bundle import read_trials_table
 from actiondecomp.stats.kde import default_st1_parameters, subset_densities
-from actiondecomp.pipeline import read_table, run_script, save_figure, write_csv, write_text
+from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
+from actiondecomp.plotting import save_figure
 from actiondecomp.populations import apply_populations
 
 
@@ -28,8 +29,7 @@ def main(smk):
     write_csv(bandwidths, smk.output.bandwidths)
     with open(smk.input.caption_template) as fh:
         write_text(figures.bandwidth_caption(fh.read(), bandwidths, notes), smk.output.caption)
-    save_figure(figures.plot_st1(gaussians, densities, notes), smk.output.png, smk.output.svg,
-                rc=figures.rc_params())
+    save_figure(figures.plot_st1(gaussians, densities, notes), smk.output.png, smk.output.svg, style="paper")
 
 
 run_script(snakemake, main)  # noqa: F821 - injected by Snakemake
