@@ -9,6 +9,43 @@
     sb = ad.spatial_basis(Y, n_components=3)
     trial = ad.read_trial("jump.c3d")
     bundle = ad.simulate_cohort(seed=1)
+
+Where is what (modules of ``actiondecomp``; a workflow rule ``R`` runs
+``workflow/scripts/R.py``, its rule file named after its step, e.g.
+``workflow/rules/sweep.smk``, ``provenance.smk``):
+
+=========================  ==========================================================
+step                       module
+=========================  ==========================================================
+read one capture file      ``importer`` (``trial.read_trial``; ``readers/`` per format,
+                           ``segment``: the jump's cut, ``options``: import options)
+import a manifest          ``importer.manifest`` (``import_manifest``); command ``cli``
+trials on disk             ``bundle`` (``read_bundle``, ``write_bundle``)
+simulated cohort           ``simulate`` (``simulate_cohort``, ``SimulationConfig``)
+joint names, classes       ``conventions``; a study's populations: ``populations``
+units, centring, scaling   ``preprocessing``
+spatial basis (SVD)        ``spatial``
+Gaussian (ST) fits         ``gaussians`` (``fit``: the search, ``cohort``: the cohort
+                           estimator, ``options``: ``FitOptions``)
+variable projection        ``varpro``, ``lm`` (the Levenberg-Marquardt loop)
+decompose trials           ``decompose`` (``decompose``, ``decompose_many``); in
+                           chunks of a cohort: ``chunked``
+R^2 against N (Fig. 5)     ``sweep``
+Figs 4-7                   ``figures``; every figure's style and saving: ``plotting``
+class tests                ``stats.comparisons`` (``compare_classes``, over
+                           ``stats.design``, ``mixedlm``, ``mixed_model_tests``,
+                           ``rank_tests``, ``bootstrap``, ``naive_tests``, ``results``,
+                           ``report``, ``subsets``)
+Fig. 7 densities           ``stats.kde``
+discrimination             ``stats.discrimination``
+calibration of the tests   ``stats.calibration`` (+ ``calibration_rates``,
+                           ``calibration_plot``, ``calibration_cli``); seeds: ``seeds``
+SPM of the curves          ``stats.spm`` (+ ``spm_report``, ``spm_plot``)
+other temporal models      ``models`` (one module per model, ``comparison``, ``plot``)
+QC page                    ``qc``; realism of the simulation: ``realism``
+command line               ``cli`` (``actiondecomp import|jumps|decompose|calibration``)
+workflow plumbing          ``pipeline`` (config, atomic files, provenance, summary)
+=========================  ==========================================================
 """
 
 __version__ = "0.1.0"

@@ -40,7 +40,7 @@ from .oserror import os_error_line
 from .pipeline import BAD_INPUT, check_trials, error_line, write_csv
 from .stats import calibration_cli
 
-__all__ = ["main", "check_output"]
+__all__ = ["main"]
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -17,7 +17,7 @@ import pandas as pd
 
 from .importer.segment import JUMP_EVENTS, JUMP_TYPES
 
-__all__ = ["DEFAULT_JUMP_TYPE", "JUMP_NAMES", "trial_jump_types", "jump_types", "window_text", "axis_text"]
+__all__ = [ "JUMP_NAMES", "trial_jump_types", "jump_types", "window_text", "axis_text"]
 
 DEFAULT_JUMP_TYPE = "countermovement"
 JUMP_NAMES = {"countermovement": "countermovement jump", "squat": "squat jump", "drop": "drop jump"}

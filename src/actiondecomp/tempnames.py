@@ -41,7 +41,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["TAG", "OLD_TAG", "current_umask", "deferred_signals", "atomic_file", "temporary_file",
+__all__ = ["TAG", "deferred_signals", "atomic_file", "temporary_file",
            "temporary_dir", "stale_temporaries", "remove_temporary"]
 
 TAG = "actiondecomp-tmp"

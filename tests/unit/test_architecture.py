@@ -12,7 +12,9 @@
     and has no module of its own);
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
-    should import it instead.
+    should import it instead;
+(g) the workflow's steps are found by name: every rule's script is
+    ``workflow/scripts/<rule>.py``, and every script there serves exactly one rule.
 """
 
 from __future__ import annotations
@@ -359,3 +361,57 @@ def test_every_constant_has_one_home():
     twice = constants_defined_twice({n: src for n, (src, _) in _library_sources().items()})
     assert not twice, "constants defined in several modules: " + "; ".join(
         f"{k} in {', '.join(v)}" for k, v in sorted(twice.items()))
+
+
+# ------------------------------------------------------------------ the workflow
+
+RULE = re.compile(r"^\s*rule\s+(\w+)\s*:", re.MULTILINE)
+SCRIPT = re.compile(r"^\s*script:\s*\n\s*[\"']([^\"']+)[\"']", re.MULTILINE)
+
+
+def rule_scripts(sources: dict[str, str]) -> dict[str, str]:
+    """{rule: its script's path as written} of the rule files' sources ({file name: text}):
+    each ``script:`` belongs to the last ``rule NAME:`` above it."""
+    out = {}
+    for text in sources.values():
+        rules = [(m.start(), m.group(1)) for m in RULE.finditer(text)]
+        for m in SCRIPT.finditer(text):
+            owners = [name for start, name in rules if start < m.start()]
+            if owners:
+                out[owners[-1]] = m.group(1)
+    return out
+
+
+def script_mismatches(scripts: dict[str, str], files: list[str]) -> list[str]:
+    """Rules whose script is not named after them, and scripts (file names in ``files``)
+    that no rule or several rules run."""
+    bad = [f"rule {rule} runs {path} (expected ../scripts/{rule}.py)"
+           for rule, path in sorted(scripts.items()) if Path(path).name != f"{rule}.py"]
+    users: dict[str, list[str]] = {}
+    for rule, path in scripts.items():
+        users.setdefault(Path(path).name, []).append(rule)
+    bad += [f"workflow/scripts/{name} is run by {len(users.get(name, []))} rules "
+            f"({', '.join(sorted(users.get(name, []))) or 'none'})"
+            for name in sorted(files) if len(users.get(name, [])) != 1]
+    return bad
+
+
+def test_the_rule_and_script_check_can_fail():
+    rules = ('rule a:\n    script:\n        "../scripts/a.py"\n\n'
+             'rule b:\n    script:\n        "../scripts/a.py"\n\nrule c:\n    output:\n        "x"\n')
+    scripts = rule_scripts({"x.smk": rules})
+    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py"}
+    assert script_mismatches(scripts, ["a.py", "d.py"]) == [
+        "rule b runs ../scripts/a.py (expected ../scripts/b.py)",
+        "workflow/scripts/a.py is run by 2 rules (a, b)",
+        "workflow/scripts/d.py is run by 0 rules (none)",
+    ]
+
+
+def test_every_rule_runs_the_script_named_after_it():
+    sources = {p.name: p.read_text(encoding="utf-8") for p in sorted((REPO / "workflow" / "rules").glob("*.smk"))}
+    scripts = rule_scripts(sources)
+    assert len(scripts) >= 20, f"too few rules with a script found: {sorted(scripts)}"
+    files = [p.name for p in (REPO / "workflow" / "scripts").glob("*.py")]
+    bad = script_mismatches(scripts, files)
+    assert not bad, "\n".join(bad)

@@ -47,7 +47,7 @@ from .options import OPTION_NAMES, ImportOptions
 from .readers import TrialImportError, decode_text, open_regular, read_bytes, regular_file_problem, utf16_encoding
 from .trial import read_trial
 
-__all__ = ["file_sha256", "MANIFEST_REQUIRED", "MANIFEST_OPTIONAL", "MANIFEST_METADATA", "METADATA_PREFIX", "NAME_COLUMNS", "MARKUP_CHARACTERS", "read_manifest",
+__all__ = ["file_sha256", "MANIFEST_REQUIRED", "MANIFEST_OPTIONAL", "MANIFEST_METADATA", "METADATA_PREFIX", "NAME_COLUMNS", "read_manifest",
            "manifest_files", "manifest_populations", "resolve_path", "import_manifest"]
 
 MANIFEST_REQUIRED = ("trial_id", "participant", "population", "path")

@@ -61,7 +61,7 @@ from .readers import TrialImportError, normalise_units
 from .readers.mapping import normalise_mapping
 from .segment import JUMP_TYPES
 
-__all__ = ["ImportOptions", "OPTION_NAMES", "rate_hint"]
+__all__ = ["ImportOptions"]
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from .segment import (JUMP_EVENTS, KNEE_COLUMNS, JumpSegment, SegmentationError,
                       find_jump_segment,
                       find_jumps, flight_problem, jump_type_check, knee_flexion_curve, nan_runs, resample)
 
-__all__ = ["Trial", "TrialImportWarning", "read_trial", "read_jumps", "pelvis_height", "RADIAN_LIMIT", "PLAUSIBLE_DEG"]
+__all__ = ["Trial", "TrialImportWarning", "read_trial", "read_jumps", "pelvis_height"]
 
 # Largest |angle| (in file units) still read as radians when a file does not
 # declare units: a jump's joint angles in degrees exceed it by far, in radians

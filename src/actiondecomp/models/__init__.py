@@ -38,10 +38,10 @@ from .store import load_fixed_fits, load_model_fits, save_model_fits, shared_fix
 from .registry import DEFAULT_ORDERS, MODEL_LABELS, MODELS, ORDER_SYMBOL, REGISTRY, model_spec, n_parameters
 
 __all__ = [
-    "DEFAULT_ORDERS", "DEFAULT_WIDTH_BOUNDS", "FitSettings", "MODELS", "MODEL_LABELS", "ModelFit", "ModelSpec",
-    "ORDER_SYMBOL", "REGISTRY", "TemporalFit", "bspline_design", "bspline_knots", "compare_discrimination",
-    "compare_models", "comparison_cohort", "comparison_table", "discrimination_features", "feature_set_name", "fit_bspline",
+    "DEFAULT_ORDERS", "FitSettings", "MODELS", "ModelFit", "ModelSpec",
+    "ORDER_SYMBOL", "REGISTRY", "TemporalFit", "bspline_design", "compare_discrimination",
+    "compare_models", "comparison_cohort", "comparison_table", "discrimination_features", "fit_bspline",
     "fit_fourier", "fit_free_width_gaussians", "fit_models", "fourier_design", "fourier_names",
-    "free_width_basis", "free_width_callbacks", "load_fixed_fits", "load_model_fits", "shared_fixed_fits", "matched_orders", "model_spec", "n_parameters",
+    "free_width_basis", "free_width_callbacks", "load_fixed_fits", "load_model_fits", "shared_fixed_fits", "matched_orders", "n_parameters",
     "pca_truncation", "plot_model_comparison", "residual_by_phase", "save_model_fits", "summarise_comparison",
 ]

@@ -52,14 +52,13 @@ from ..gaussians.fit import AMBIGUOUS
 from ..conventions import DEV_CLASSES
 from .comparisons import compare_classes
 from .subsets import SUBSETS
-from .calibration_plot import TEST_LABELS, plot_calibration
+from .calibration_plot import plot_calibration
 from .calibration_rates import OMNIBUS_TESTS, SUMMARY_COLUMNS, summarise_calibration, wilson_interval
 
 __all__ = [
     "BATCH_COLUMNS",
     "OMNIBUS_TESTS",
     "SUMMARY_COLUMNS",
-    "TEST_LABELS",
     "calibration_batch",
     "components_needed",
     "plot_calibration",

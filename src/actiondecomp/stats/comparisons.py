@@ -98,15 +98,12 @@ from .subsets import (
 )
 
 __all__ = [
-    "BOUNDARY_RATIO",
-    "RATIO_FLOOR",
     "ClassComparison",
     "TEST_COLUMNS",
     "jump_type_warnings",
     "RandomInterceptFit",
     "compare_classes",
     "design_warnings",
-    "repeat_warnings",
     "fit_random_intercept",
     "holm",
     "one_class_message",

@@ -83,17 +83,13 @@ from .subsets import MIN_PARTICIPANTS
 
 __all__ = [
     "CLUSTER_COLUMNS",
-    "CORRECTIONS",
     "CURVE_COLUMNS",
     "MIN_PARTICIPANTS",
     "SPM_TEST_COLUMNS",
     "SPM_VARIABLES",
     "STATISTIC_COLUMNS",
-    "Z1",
     "ParticipantCurves",
     "SPMResult",
-    "check_spm_design",
-    "class_curves_table",
     "participant_curves",
     "posthoc_alpha",
     "spm_analysis",

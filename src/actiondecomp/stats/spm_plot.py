@@ -33,7 +33,7 @@ from .spm_report import variable_label
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["plot_spm", "CLASS_SHORT"]
+__all__ = ["plot_spm"]
 
 CLASS_SHORT = {"adult": "AD", "td_child": "TD", "dcd_child": "DCD"}
 """Short class names on the post-hoc rows."""
