@@ -152,7 +152,8 @@ def parser() -> argparse.ArgumentParser:
     """The argument parser of ``actiondecomp`` (subcommands ``import``, ``jumps``, ``decompose`` and
     ``calibration``)."""
     ap = argparse.ArgumentParser(prog="actiondecomp", description="Decompose motion-capture trials: import "
-                                 "captures into a trial bundle, decompose a bundle into a table.")
+                                 "captures into a trial bundle, decompose a bundle into a table, calibrate "
+                                 "the class tests on simulated cohorts.")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     imp = sub.add_parser("import", help="import the captures a manifest lists into a trial bundle",
                          description="Import motion capture listed in a manifest CSV into a trial bundle.",

@@ -94,3 +94,19 @@ def test_import_subcommand_with_options(small_bundle, tmp_path, capsys):
     # an unknown option is bad input (exit 1, one line), not a usage error
     assert main(["import", str(tmp_path / "manifest.csv"), str(tmp_path / "x"), "--option", "colour=red"]) == 1
     assert "unknown option(s) ['colour']" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("module, command", [("actiondecomp.importer", "import"),
+                                             ("actiondecomp.stats", "calibration"), ("actiondecomp", None)])
+def test_every_program_is_the_one_command_line(module, command, capsys, monkeypatch):
+    """``python -m actiondecomp.importer`` is ``actiondecomp import``, ``python -m actiondecomp.stats``
+    is ``actiondecomp calibration``, ``python -m actiondecomp`` is ``actiondecomp``: one parser each."""
+    monkeypatch.setenv("COLUMNS", "100")  # argparse wraps the help at the terminal's width
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True, text=True, env=env,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    with pytest.raises(SystemExit) as stop:
+        main([command, "--help"] if command else ["--help"])
+    assert stop.value.code == 0
+    assert proc.stdout == capsys.readouterr().out

@@ -13,12 +13,18 @@ import pytest
 import actiondecomp as ad
 from actiondecomp.bundle import TRIAL_COLUMNS, read_bundle
 from actiondecomp.conventions import JOINTS
-from actiondecomp.importer import ImportOptions, TrialImportError, import_manifest, main, read_trial
+from actiondecomp.cli import main as cli_main
+from actiondecomp.importer import ImportOptions, TrialImportError, import_manifest, read_trial
 from conftest import run_in_process
 from test_readers import G2392, PIG, write_c3d, write_mot
 from test_segment import cmj_capture
 
 LK, RK = JOINTS.index("l_knee"), JOINTS.index("r_knee")
+
+
+def main(argv):
+    """``actiondecomp import ARGV`` (= ``python -m actiondecomp.importer ARGV``), in this process."""
+    return cli_main(["import", *argv])
 
 
 def write_csv(path, Y, fs=100.0, names=JOINTS, time=True):

@@ -5,7 +5,8 @@
     trial.angles            # (T, 6) degrees, JOINTS order, flexion/dorsiflexion +
     bundle = ad.import_manifest("trials.csv", "data/imported")   # same bundle as the simulator's
 
-    python -m actiondecomp.importer MANIFEST OUT_BUNDLE [--options-json JSON] [--option K=V ...]
+    actiondecomp import MANIFEST OUT_BUNDLE [--options-json JSON] [--option K=V ...]
+    (python -m actiondecomp.importer ... is the same command)
 
 Modules, in the order a file goes through them:
 
@@ -14,7 +15,7 @@ Modules, in the order a file goes through them:
     segment      the jump's cut by jump_type (countermovement, squat, drop), gap filling, resampling
     trial        read_trial: one file -> Trial (read -> channels -> units -> segment -> resample)
     manifest     read_manifest (the one manifest reader), import_manifest -> Bundle
-    cli          the command line
+    cli          the arguments of ``actiondecomp import`` (the command line: actiondecomp.cli)
 
 (A package with ``__main__.py`` rather than a module so that ``python -m`` does
 not re-execute a module the package ``__init__`` has already imported.)
@@ -29,7 +30,6 @@ are found all at once and raised together (``err.errors``, one per problem;
 from .._lazy import lazy_names
 
 _LAZY = {
-    "main": "cli",
     "MANIFEST_METADATA": "manifest",
     "MANIFEST_OPTIONAL": "manifest",
     "MANIFEST_REQUIRED": "manifest",
@@ -48,6 +48,6 @@ _LAZY = {
 
 __all__ = ["Trial", "ImportOptions", "read_trial", "read_jumps", "import_manifest", "read_manifest", "manifest_files",
            "manifest_populations", "MANIFEST_REQUIRED", "MANIFEST_OPTIONAL", "MANIFEST_METADATA",
-           "METADATA_PREFIX", "TrialImportError", "TrialImportWarning", "main"]
+           "METADATA_PREFIX", "TrialImportError", "TrialImportWarning"]
 
 __getattr__, __dir__ = lazy_names(__name__, _LAZY)
