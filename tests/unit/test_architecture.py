@@ -14,7 +14,9 @@
     one module only: a second module binding the same name to the same value
     should import it instead;
 (g) the workflow's steps are found by name: every rule's script is
-    ``workflow/scripts/<rule>.py``, and every script there serves exactly one rule.
+    ``workflow/scripts/<rule>.py``, and every script there serves exactly one rule;
+(h) figures have one style and one saver: only ``actiondecomp.plotting`` calls
+    ``savefig`` or sets a seaborn style or an SVG hash salt.
 """
 
 from __future__ import annotations
@@ -415,3 +417,26 @@ def test_every_rule_runs_the_script_named_after_it():
     files = [p.name for p in (REPO / "workflow" / "scripts").glob("*.py")]
     bad = script_mismatches(scripts, files)
     assert not bad, "\n".join(bad)
+
+
+FIGURE_HOME = "actiondecomp.plotting"
+# a figure saved, a seaborn style or context set, an SVG salt named
+FIGURE_CALLS = re.compile(r"\.savefig\(|\baxes_style\(|\bplotting_context\(|svg\.hashsalt")
+
+
+def figure_style_outside(sources: dict[str, str], home: str = FIGURE_HOME) -> list[str]:
+    """``module:line`` of every `FIGURE_CALLS` match outside ``home`` in ``sources`` ({module: text})."""
+    return [f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
+            for name, text in sorted(sources.items()) if name != home for m in FIGURE_CALLS.finditer(text)]
+
+
+def test_the_figure_home_check_can_fail():
+    sources = {"pkg.plot": "fig.savefig(path)\n", FIGURE_HOME: "fig.savefig(tmp)\n",
+               "pkg.style": "x = {'svg.hashsalt': 'a'}\nsns.axes_style('whitegrid')\n"}
+    assert figure_style_outside(sources) == ["pkg.plot:1: .savefig(", "pkg.style:1: svg.hashsalt",
+                                             "pkg.style:2: axes_style("]
+
+
+def test_figures_are_styled_and_saved_in_one_place():
+    bad = figure_style_outside({n: src for n, (src, _) in _library_sources().items()})
+    assert not bad, "figure style or saving outside actiondecomp.plotting:\n" + "\n".join(bad)
