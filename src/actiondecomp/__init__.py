@@ -32,7 +32,7 @@ decompose trials           ``decompose`` (``decompose``, ``decompose_many``); in
                            chunks of a cohort: ``chunked``
 R^2 against N (Fig. 5)     ``sweep``
 Figs 4-7                   ``figures``; every figure's style and saving: ``plotting``
-class tests                ``stats.comparisons`` (``compare_classes``, over
+class tests                ``stats.class_tests`` (``compare_classes``, over
                            ``stats.design``, ``mixedlm``, ``mixed_model_tests``,
                            ``rank_tests``, ``bootstrap``, ``naive_tests``, ``results``,
                            ``report``, ``subsets``)

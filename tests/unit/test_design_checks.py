@@ -11,8 +11,8 @@ import pytest
 from scipy import stats as sps
 
 from actiondecomp import figures
-from actiondecomp.stats import comparisons
-from actiondecomp.stats.comparisons import compare_classes
+from actiondecomp.stats import class_tests
+from actiondecomp.stats.class_tests import compare_classes
 from actiondecomp.stats.kde import MIN_KDE_VALUES, class_densities, strip_note
 from actiondecomp.stats.mixedlm import check_agreement, fit_random_intercept
 
@@ -49,7 +49,7 @@ def test_one_trial_per_participant_says_the_variances_are_not_separable():
     groups = [table.loc[table["dev_class"] == c, "c_1_2"].to_numpy() for c in CLASSES]
     F, p = sps.f_oneway(*groups)
     assert omni["statistic"] == pytest.approx(F, rel=1e-6) and omni["p"] == pytest.approx(p, rel=1e-6)
-    md = comparisons.tests_markdown(result)
+    md = class_tests.tests_markdown(result)
     assert "not separable" in md and "Random-intercept variance" not in md
     for r in rows.to_dict("records"):
         assert _has_numbers(r) or r["note"], r

@@ -24,7 +24,7 @@ from actiondecomp.pipeline.config import check_names
 from actiondecomp.pipeline.configfile import MAX_BYTES, ignored_empty_mappings, read_config_file
 from actiondecomp.pipeline.io import read_table, write_csv
 from actiondecomp.pipeline.study import load_study
-from actiondecomp.stats import comparisons
+from actiondecomp.stats import class_tests
 from actiondecomp.stats.design import class_design
 from actiondecomp.stats.mixed_model_tests import all_labellings, lrt_rows, n_labellings
 from actiondecomp.stats.mixedlm import class_means_ml_loglik
@@ -342,11 +342,11 @@ def test_the_schema_allows_the_library_maximum_and_no_more(repo_root):
 def test_a_class_pooling_jump_types_is_warned_once_per_class():
     t = pd.DataFrame({"dev_class": ["adult"] * 3 + ["td_child"] * 2,
                       "jump_type": ["drop", "countermovement", "", "squat", "squat"]})
-    lines = comparisons.jump_type_warnings(t, ["adult", "td_child"])
+    lines = class_tests.jump_type_warnings(t, ["adult", "td_child"])
     assert len(lines) == 1 and lines[0].startswith("Warning: class adult pools trials cut as different jump types")
     assert "1 drop trial" in lines[0] and "2 countermovement trials" in lines[0]
-    assert comparisons.jump_type_warnings(t.drop(columns="jump_type"), ["adult", "td_child"]) == []
-    assert comparisons.jump_type_warnings(t.assign(jump_type="drop"), ["adult", "td_child"]) == []
+    assert class_tests.jump_type_warnings(t.drop(columns="jump_type"), ["adult", "td_child"]) == []
+    assert class_tests.jump_type_warnings(t.assign(jump_type="drop"), ["adult", "td_child"]) == []
 
 
 def test_tests_md_warns_of_pooled_jump_types():
@@ -354,8 +354,8 @@ def test_tests_md_warns_of_pooled_jump_types():
                         trials_per_participant=(3, 4))
     types = np.where(t["dev_class"] == "dcd_child", np.where(np.arange(len(t)) % 2, "drop", "squat"),
                      "countermovement")
-    result = comparisons.compare_classes(t.assign(jump_type=types), ["c_1_6"], n_boot=0, lrt=False)
-    md = comparisons.tests_markdown(result)
+    result = class_tests.compare_classes(t.assign(jump_type=types), ["c_1_6"], n_boot=0, lrt=False)
+    md = class_tests.tests_markdown(result)
     assert "Warning: class dcd_child pools trials cut as different jump types" in md
     assert "class adult pools" not in md
 
@@ -369,7 +369,7 @@ def test_the_run_summary_warns_of_pooled_jump_types_once(tmp_path, small_cohort)
     line = "Warning: class adult pools trials cut as different jump types"
     # tests.md says it too (compare_classes on the same trials): said once in the summary
     trials = small_cohort[0].trials.assign(jump_type=types)
-    written = comparisons.jump_type_warnings(trials, ["adult", "td_child"])
+    written = class_tests.jump_type_warnings(trials, ["adult", "td_child"])
     (res / "stats").mkdir()
     (res / "stats" / "tests.md").write_text("# x\n\n" + "\n\n".join(written) + "\n")
     pops = {"order": ["adult_female", "td_child_female"],

@@ -12,8 +12,8 @@ import pandas as pd
 import pytest
 
 from actiondecomp import figures
-from actiondecomp.stats.comparisons import compare_classes, design_warnings, one_class_message
-from actiondecomp.stats import comparisons  # tests_markdown by attribute: pytest would collect test*
+from actiondecomp.stats.class_tests import compare_classes, design_warnings, one_class_message
+from actiondecomp.stats import class_tests  # tests_markdown by attribute: pytest would collect test*
 from actiondecomp.stats.discrimination import discriminate
 from actiondecomp.stats.kde import subset_densities
 from actiondecomp.stats.subsets import (
@@ -83,7 +83,7 @@ def test_exclusions_per_class_in_the_markdown():
     assert counts.loc["td_child", "n_trials_excluded"] > counts.loc["adult", "n_trials_excluded"]
     result = compare_classes(t, n_boot=50)
     r = result.table
-    md = comparisons.tests_markdown(result)
+    md = class_tests.tests_markdown(result)
     for cls in counts.index:
         c = counts.loc[cls]
         assert (f"| {cls} | {c['n_participants']} | {c['n_trials']} | {c['n_participants_unambiguous']} "
@@ -108,7 +108,7 @@ def test_subset_leaving_a_class_with_two_participants_warns():
     assert "dcd_child has 2 participants" in boot.loc[("unambiguous", "adult vs dcd_child"), "note"]
     assert np.isfinite(boot.loc[("all", "adult vs dcd_child"), "ci_low"])
     assert np.isfinite(boot.loc[("unambiguous", "adult vs td_child"), "ci_low"])
-    md = comparisons.tests_markdown(result)
+    md = class_tests.tests_markdown(result)
     assert warnings[0] in md.splitlines()
 
 
@@ -116,7 +116,7 @@ def test_one_dcd_participant_warns_and_marks_bootstrap_and_lopo():
     t = synthetic_table(1, "default", participants={**PAPER_PARTICIPANTS, "dcd_child": 1})
     result = compare_classes(t, n_boot=300)
     r = result.table
-    md = comparisons.tests_markdown(result)
+    md = class_tests.tests_markdown(result)
     lines = [ln for ln in md.splitlines() if ln.startswith("Warning")]
     assert len(lines) == 1 and "dcd_child has 1 participant" in lines[0]
     # the design comes first, the warning right after it, before any test
@@ -145,7 +145,7 @@ def test_one_class_says_what_was_not_run():
         assert r["p"].isna().all()
         note = r["note"].iloc[0]
         assert note.startswith("not run:") and "adult" in note and "at least two" in note
-        md = comparisons.tests_markdown(result)
+        md = class_tests.tests_markdown(result)
         assert "| adult | 11 |" in md and "Not run:" in md
         assert "### c_1_2" not in md
     assert one_class_message(["adult"], ["adult"]).startswith("not run: one developmental class (adult)")

@@ -20,7 +20,7 @@ import pytest
 
 from actiondecomp.bundle import read_bundle
 from actiondecomp.conventions import JOINTS
-from actiondecomp.stats.comparisons import TEST_COLUMNS
+from actiondecomp.stats.class_tests import TEST_COLUMNS
 from actiondecomp.stats.discrimination import DISCRIMINATION_COLUMNS
 from actiondecomp.stats.kde import DENSITY_COLUMNS
 

@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from actiondecomp.pipeline import read_table
-from actiondecomp.stats.comparisons import TEST_COLUMNS
+from actiondecomp.stats.class_tests import TEST_COLUMNS
 from actiondecomp.stats.discrimination import DISCRIMINATION_COLUMNS
 
 ADULTS = ["adult_female", "adult_male"]

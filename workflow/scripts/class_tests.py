@@ -1,6 +1,6 @@
 """Between-class tests of the configured parameters, all trials and unambiguous fits (tests.csv + markdown)."""
 
-from actiondecomp.stats.comparisons import compare_classes, tests_markdown
+from actiondecomp.stats.class_tests import compare_classes, tests_markdown
 from actiondecomp.pipeline import read_table, run_script, write_csv, write_text
 from actiondecomp.populations import apply_populations
 

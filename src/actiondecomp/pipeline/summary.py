@@ -140,7 +140,7 @@ def run_summary(results: str | os.PathLike, populations: dict | None = None, *,
              if "jump_type" in trials.columns else pd.Series("countermovement", index=trials.index))
     s.jump_types.append("cut as: " + ", ".join(f"{t} {n}" for t, n in types.value_counts(sort=False).items()))
     if populations and "jump_type" in trials.columns:
-        from ..stats.comparisons import jump_type_warnings
+        from ..stats.class_tests import jump_type_warnings
 
         classes = populations.get("classes", {})
         studied = trials[pops.isin(list(populations.get("order", [])))]

@@ -6,7 +6,7 @@ gives the comparison the statistics a reviewer would ask for:
 
 - `class_densities`, `subset_densities` (kde): the paper's Figure 7 densities,
   with the bandwidths, over all trials and over the unambiguous ST-1 fits.
-- `compare_classes` (comparisons): mixed model with a random intercept per
+- `compare_classes` (class_tests): mixed model with a random intercept per
   participant (mixedlm, mixed_model_tests: REML Wald F, and the ML
   likelihood-ratio test with a permutation p), participant-level rank tests
   (rank_tests), a participant bootstrap of effect sizes (bootstrap), and the
@@ -42,7 +42,7 @@ _LAZY = {
     "calibration_batch": "calibration",
     "class_densities": "kde",
     "class_design": "design",
-    "compare_classes": "comparisons",
+    "compare_classes": "class_tests",
     "default_feature_sets": "discrimination",
     "discriminate": "discrimination",
     "exclusion_counts": "subsets",

@@ -50,7 +50,7 @@ import pandas as pd
 
 from ..gaussians.fit import AMBIGUOUS
 from ..conventions import DEV_CLASSES
-from .comparisons import compare_classes
+from .class_tests import compare_classes
 from .subsets import SUBSETS
 from .calibration_plot import plot_calibration
 from .calibration_rates import OMNIBUS_TESTS, SUMMARY_COLUMNS, summarise_calibration, wilson_interval

@@ -6,13 +6,13 @@ import pytest
 from statsmodels.regression.mixed_linear_model import MixedLM
 from statsmodels.stats.multitest import multipletests
 
-from actiondecomp.stats.comparisons import (
+from actiondecomp.stats.class_tests import (
     TEST_COLUMNS,
     compare_classes,
     fit_random_intercept,
     holm,
 )
-from actiondecomp.stats import comparisons  # tests_markdown by attribute: pytest would collect test*
+from actiondecomp.stats import class_tests  # tests_markdown by attribute: pytest would collect test*
 from actiondecomp.stats.bootstrap import bootstrap_rows
 from actiondecomp.stats.design import class_design
 from actiondecomp.stats.mixed_model_tests import lrt_rows, wald_rows
@@ -180,7 +180,7 @@ def test_missing_class_and_bad_input(planted):
 
 
 def test_markdown_summary(planted_comparison):
-    md = comparisons.tests_markdown(planted_comparison)
+    md = class_tests.tests_markdown(planted_comparison)
     assert "### c_1_2 (37 participants" in md and "### c_1_6" in md
     assert "NAIVE one-way ANOVA, trials treated as independent" in md
     assert "NAIVE likelihood-ratio test on chi2" in md
