@@ -10,9 +10,9 @@
     trial = ad.read_trial("jump.c3d")
     bundle = ad.simulate_cohort(seed=1)
 
-Where is what (modules of ``actiondecomp``; a workflow rule ``R`` runs
-``workflow/scripts/R.py``, its rule file named after its step, e.g.
-``workflow/rules/sweep.smk``, ``provenance.smk``):
+Where is what.  In the workflow, rule ``R`` runs ``workflow/scripts/R.py`` and sits
+in the rule file of its step (``workflow/rules/``: ingest, decompose, sweep, figures,
+stats, spm, compare, qc, summary, provenance).  In the library:
 
 =========================  ==========================================================
 step                       module
@@ -31,7 +31,10 @@ variable projection        ``varpro``, ``lm`` (the Levenberg-Marquardt loop)
 decompose trials           ``decompose`` (``decompose``, ``decompose_many``); in
                            chunks of a cohort: ``chunked``
 R^2 against N (Fig. 5)     ``sweep``
-Figs 4-7                   ``figures``; every figure's style and saving: ``plotting``
+Figs 4-7                   ``figures``
+figure style, saving       ``plotting`` (every figure: ``figures``, ``stats.spm_plot``,
+                           ``stats.calibration_plot``, ``models.comparison_plot``,
+                           ``realism``)
 class tests                ``stats.class_tests`` (``compare_classes``, over
                            ``stats.design``, ``mixedlm``, ``mixed_model_tests``,
                            ``rank_tests``, ``bootstrap``, ``naive_tests``, ``results``,
@@ -41,7 +44,8 @@ discrimination             ``stats.discrimination``
 calibration of the tests   ``stats.calibration`` (+ ``calibration_rates``,
                            ``calibration_plot``, ``calibration_cli``); seeds: ``seeds``
 SPM of the curves          ``stats.spm`` (+ ``spm_report``, ``spm_plot``)
-other temporal models      ``models`` (one module per model, ``comparison``, ``plot``)
+other temporal models      ``models`` (one module per model; ``comparison``,
+                           ``comparison_plot``: its figure)
 QC page                    ``qc``; realism of the simulation: ``realism``
 command line               ``cli`` (``actiondecomp import|jumps|decompose|calibration``)
 workflow plumbing          ``pipeline`` (config, atomic files, provenance, summary)

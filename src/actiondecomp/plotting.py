@@ -3,7 +3,7 @@
 Every figure is a `matplotlib.figure.Figure` on an Agg canvas (no pyplot state),
 drawn by the ``plot_*`` function of its module (`actiondecomp.figures`: the
 paper's Figs 4-7; `actiondecomp.stats.spm_plot`, `actiondecomp.stats.calibration_plot`,
-`actiondecomp.models.plot`, `actiondecomp.realism`) under one of `STYLES`, and
+`actiondecomp.models.comparison_plot`, `actiondecomp.realism`) under one of `STYLES`, and
 saved by `save_figure` under the same style::
 
     with plotting.figure_style("paper"):

@@ -11,7 +11,7 @@ One module per model, each with a `SPEC` in `registry.REGISTRY`:
 ``bspline``         n cubic B-splines on uniform knots (n)
 ``pca``             truncation to k' components, no temporal model (kJ + kT per trial)
 
-`comparison` fits them all (`fit_models`) and tabulates, `plot` draws the figure,
+`comparison` fits them all (`fit_models`) and tabulates, `comparison_plot` draws the figure,
 `base` holds the result types and the model description, `store` writes and reads
 fits so that the comparison can be fitted in pieces (the workflow's jobs).
 """
@@ -33,7 +33,7 @@ from .comparison import (
 from .fourier import fit_fourier, fourier_design, fourier_names
 from .gaussian_free import fit_free_width_gaussians, free_width_basis, free_width_callbacks
 from .pca import pca_truncation
-from .plot import plot_model_comparison
+from .comparison_plot import plot_model_comparison
 from .store import load_fixed_fits, load_model_fits, save_model_fits, shared_fixed_fits
 from .registry import DEFAULT_ORDERS, MODEL_LABELS, MODELS, ORDER_SYMBOL, REGISTRY, model_spec, n_parameters
 
