@@ -14,9 +14,10 @@ its number (the manifest's ``jump_index``), frames, flight frame and the knee
 flexion there, and the suggested jump type; a manifest row then picks one with
 ``jump_index``.
 
-``import`` imports the captures a manifest lists into a trial bundle (its arguments:
-`actiondecomp.importer.cli`); ``calibration`` runs a calibration of the class tests
-over simulated cohorts (`actiondecomp.stats.calibration_cli`); ``decompose`` reads a trial bundle, decomposes every trial with `decompose_many`
+``import`` imports the captures a manifest lists into a trial bundle (its
+arguments: `actiondecomp.importer.cli`); ``calibration`` runs a calibration of
+the class tests over simulated cohorts (`actiondecomp.stats.calibration_cli`);
+``decompose`` reads a trial bundle, decomposes every trial with `decompose_many`
 (k spatial vectors, N Gaussians per ST representation, the library's defaults
 otherwise) and writes `decomposition_table` as CSV.  It never overwrites an
 input (`check_output`): a file inside the bundle, the bundle's manifest or

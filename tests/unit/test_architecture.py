@@ -13,8 +13,9 @@
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
     should import it instead;
-(g) the workflow's steps are found by name: every rule's script is
-    ``workflow/scripts/<rule>.py``, and every script there serves exactly one rule;
+(g) the workflow's steps are found by name: every script of ``workflow/scripts/``
+    is run by a rule of its name (``<rule>.py``; a script that several rules share,
+    as the decomposition's passes do, by one of them), and every rule's script is there;
 (h) figures have one style and one saver: only ``actiondecomp.plotting`` calls
     ``savefig`` or sets a seaborn style or an SVG hash salt.
 """
@@ -385,28 +386,31 @@ def rule_scripts(sources: dict[str, str]) -> dict[str, str]:
 
 
 def script_mismatches(scripts: dict[str, str], files: list[str]) -> list[str]:
-    """Rules whose script is not named after them, and scripts (file names in ``files``)
-    that no rule or several rules run."""
-    bad = [f"rule {rule} runs {path} (expected ../scripts/{rule}.py)"
-           for rule, path in sorted(scripts.items()) if Path(path).name != f"{rule}.py"]
+    """Scripts (file names in ``files``) that no rule of their name runs, and rules whose
+    script is not one of ``files``."""
     users: dict[str, list[str]] = {}
     for rule, path in scripts.items():
         users.setdefault(Path(path).name, []).append(rule)
-    bad += [f"workflow/scripts/{name} is run by {len(users.get(name, []))} rules "
-            f"({', '.join(sorted(users.get(name, []))) or 'none'})"
-            for name in sorted(files) if len(users.get(name, [])) != 1]
+    bad = [f"rule {rule} runs {path}, which is not in workflow/scripts/"
+           for rule, path in sorted(scripts.items()) if Path(path).name not in files]
+    bad += [f"workflow/scripts/{name} is run by {', '.join(sorted(users[name])) if name in users else 'no rule'}, "
+            f"not by a rule {name[:-3]}"
+            for name in sorted(files) if name[:-3] not in users.get(name, [])]
     return bad
 
 
 def test_the_rule_and_script_check_can_fail():
     rules = ('rule a:\n    script:\n        "../scripts/a.py"\n\n'
-             'rule b:\n    script:\n        "../scripts/a.py"\n\nrule c:\n    output:\n        "x"\n')
+             'rule b:\n    script:\n        "../scripts/a.py"\n\nrule c:\n    output:\n        "x"\n\n'
+             'rule e:\n    script:\n        "../scripts/fig_e.py"\n\nrule f:\n    script:\n'
+             '        "../scripts/gone.py"\n')
     scripts = rule_scripts({"x.smk": rules})
-    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py"}
-    assert script_mismatches(scripts, ["a.py", "d.py"]) == [
-        "rule b runs ../scripts/a.py (expected ../scripts/b.py)",
-        "workflow/scripts/a.py is run by 2 rules (a, b)",
-        "workflow/scripts/d.py is run by 0 rules (none)",
+    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py", "e": "../scripts/fig_e.py",
+                       "f": "../scripts/gone.py"}
+    assert script_mismatches(scripts, ["a.py", "d.py", "fig_e.py"]) == [
+        "rule f runs ../scripts/gone.py, which is not in workflow/scripts/",
+        "workflow/scripts/d.py is run by no rule, not by a rule d",
+        "workflow/scripts/fig_e.py is run by e, not by a rule fig_e",
     ]
 
 

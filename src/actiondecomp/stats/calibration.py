@@ -15,13 +15,12 @@ a few jobs::
 
 A cohort is, by default, `actiondecomp.simulate.simulate_cohort(seed=s,
 effects="none"|"default")` decomposed by `actiondecomp.decompose.decompose_many`
-(6 Gaussians, least-squares fits with the library's defaults, or the decomposition
-settings given)
-into the decomposition table; ``table_fn`` replaces that with any seed -> table
-function (e.g. `synthetic_table`, for tests).  The workflow's batches
-(``snakemake calibration``) and the command line (``actiondecomp calibration``)
-both run `calibration_batch`, with the study's settings or the command line's.
-
+(6 Gaussians and least-squares fits with the library's defaults, or the
+decomposition settings given) into the decomposition table; ``table_fn``
+replaces that with any seed -> table function (e.g. `synthetic_table`, for
+tests).  The workflow's batches (``snakemake calibration``) and the command line
+(``actiondecomp calibration``) both run `calibration_batch`, with the study's
+settings or the command line's.
 
 Monte-Carlo uncertainty: the FPR estimated from M0 cohorts has SE
 sqrt(0.05 * 0.95 / M0): 0.015 at M0 = 200, 0.007 at M0 = 1000 (then a test
