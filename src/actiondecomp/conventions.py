@@ -16,6 +16,16 @@ JOINT_LABELS: dict[str, str] = {
     "r_ankle": "R ankle dorsiflexion",
 }
 
+JOINT_SHORT: dict[str, str] = {
+    "l_hip": "L hip",
+    "r_hip": "R hip",
+    "l_knee": "L knee",
+    "r_knee": "R knee",
+    "l_ankle": "L ankle",
+    "r_ankle": "R ankle",
+}
+"""The joints' names on a figure's axis or legend."""
+
 POPULATIONS: tuple[str, ...] = (
     "adult_female",
     "adult_male",

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from .conventions import JOINTS
+from .conventions import JOINT_SHORT, JOINTS
 from .gaussians import gaussian_widths
 from .plotting import figure_style
 from .stats.kde import MIN_KDE_VALUES, STRIP_RULE, strip_note
@@ -41,8 +41,6 @@ POPULATION_LABELS = {
     "dcd_child": "DCD child",
 }
 CLASS_LABELS = {"adult": "adults", "td_child": "TD children", "dcd_child": "DCD children"}
-JOINT_SHORT = {"l_hip": "L hip", "r_hip": "R hip", "l_knee": "L knee", "r_knee": "R knee",
-               "l_ankle": "L ankle", "r_ankle": "R ankle"}
 
 SUMMARY_COLUMNS = ("mean", "sd", "n_trials")
 R2_BY_JOINT_COLUMNS = ("population", "joint", *SUMMARY_COLUMNS)

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from .bundle import Bundle
-from .conventions import DEV_CLASSES, JOINTS
+from .conventions import DEV_CLASSES, JOINT_SHORT, JOINTS
 from .plotting import figure_style
 from .simulate import REFERENCE_CURVES, REFERENCE_FRACTIONS
 
@@ -190,10 +190,6 @@ def spatial_statistics(tables: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=list(STAT_COLUMNS))
 
 
-_JOINT_SHORT = {"l_hip": "L hip", "r_hip": "R hip", "l_knee": "L knee", "r_knee": "R knee",
-                "l_ankle": "L ankle", "r_ankle": "R ankle"}
-
-
 def plot_spatial_realism(stats: pd.DataFrame) -> Figure:
     """Fig. 6 of every set side by side, from `spatial_statistics`: a Figure (2 x 4 panels).
 
@@ -230,7 +226,7 @@ def plot_spatial_realism(stats: pd.DataFrame) -> Figure:
             for ax, v in zip(axes[row], vectors):
                 sub = stats[(stats["quantity"] == "coefficient") & (stats["vector"] == v) & (stats["signs"] == signs)]
                 dodged(ax, sub, "joint", list(JOINTS))
-                ax.set_xticks(range(len(JOINTS)), [_JOINT_SHORT[j] for j in JOINTS], rotation=45, fontsize=8)
+                ax.set_xticks(range(len(JOINTS)), [JOINT_SHORT[j] for j in JOINTS], rotation=45, fontsize=8)
                 ax.axhline(0, color="0.3", lw=0.8)
                 ax.set_ylim(-1.05, 1.05)
                 ax.set_title(f"{v}, signs {signs}", fontsize=10)
@@ -246,7 +242,7 @@ def plot_spatial_realism(stats: pd.DataFrame) -> Figure:
         r2 = stats[stats["quantity"] == "r2"]
         ax = axes[1][n]
         dodged(ax, r2, "joint", list(JOINTS))
-        ax.set_xticks(range(len(JOINTS)), [_JOINT_SHORT[j] for j in JOINTS], rotation=45, fontsize=8)
+        ax.set_xticks(range(len(JOINTS)), [JOINT_SHORT[j] for j in JOINTS], rotation=45, fontsize=8)
         lo = float(np.nanmin(r2["mean"] - r2["sd"].fillna(0))) if len(r2) else 0.9
         ax.set_ylim(min(0.95, lo - 0.005), 1.0)
         ax.set_title("per-joint R$^2$", fontsize=10)
