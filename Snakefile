@@ -3,7 +3,7 @@
 #   snakemake --report results/<dataset>/report.html  the HTML report afterwards
 #   snakemake -j2 calibration                       false-positive rate and power of the tests
 # The default target adds the alternative temporal models (results/<dataset>/compare/).
-# Every step is a small script in workflow/scripts/ over src/actiondecomp.
+# Every script in workflow/scripts/ is named after the rule that runs it: a few lines over src/actiondecomp.
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
