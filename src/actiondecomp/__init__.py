@@ -10,9 +10,9 @@
     trial = ad.read_trial("jump.c3d")
     bundle = ad.simulate_cohort(seed=1)
 
-Where is what.  In the workflow, rule ``R`` runs ``workflow/scripts/R.py`` and sits
-in the rule file of its step (``workflow/rules/``: ingest, decompose, sweep, figures,
-stats, spm, compare, qc, summary, provenance).  In the library:
+Where is what.  In the workflow, a script ``workflow/scripts/R.py`` is run by the rule
+``R``, which sits in the rule file of its step (``workflow/rules/``: ingest, decompose,
+sweep, figures, stats, spm, compare, qc, summary, provenance).  In the library:
 
 =========================  ==========================================================
 step                       module
