@@ -45,7 +45,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .conventions import JOINTS
+from .conventions import JOINT_SHORT, JOINTS
 from .gaussians import AMBIGUOUS, gaussian_basis
 from .importer.segment import knee_flexion_curve
 from .jumps import trial_jump_types
@@ -58,8 +58,6 @@ __all__ = ["QC_COLUMNS", "trial_fit", "qc_order", "qc_panel_png", "qc_page", "qc
 QC_COLUMNS = ("trial_id", "participant", "population", "jump_type", "r2_trial", "st_r2_1", "ambiguity_1",
               "ambiguous", "edge_cut", "warnings")
 _JOINT_COLORS = ("#1f77b4", "#aec7e8", "#d62728", "#ff9896", "#2ca02c", "#98df8a")
-_JOINT_NAMES = {"l_hip": "L hip", "r_hip": "R hip", "l_knee": "L knee", "r_knee": "R knee",
-                "l_ankle": "L ankle", "r_ankle": "R ankle"}
 _FIT, _ALT = "#ff7f0e", "#9467bd"
 # The panel at full size (inches, dpi) and its thumbnail's width on the page (px).
 PANEL_SIZE, PANEL_DPI, THUMBNAIL_WIDTH = (11.0, 3.6), 100, 440
@@ -162,7 +160,7 @@ class _Thumbnail:
         # the legends are the same on every panel: made once, outside the axes' artists that _clear removes
         joints = [Line2D([], [], color=c, lw=1.5) for c in _JOINT_COLORS]
         styles = [Line2D([], [], color="0.3", lw=1), Line2D([], [], color="0.3", lw=1, ls="--")]
-        fig.legend(joints + styles, [_JOINT_NAMES[j] for j in JOINTS] + ["recorded", "reconstruction"],
+        fig.legend(joints + styles, [JOINT_SHORT[j] for j in JOINTS] + ["recorded", "reconstruction"],
                    loc="lower center", ncols=8, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0),
                    handlelength=1.8, columnspacing=1.2)
         self.suptitle = fig.suptitle("", fontsize=10, y=0.985)
@@ -352,7 +350,7 @@ def qc_legend() -> str:
     def item(colour, text, style="solid"):
         return f'<span><i style="border-top-color:{colour};border-top-style:{style}"></i>{html.escape(text)}</span>'
 
-    joints = [item(c, _JOINT_NAMES[j]) for j, c in zip(JOINTS, _JOINT_COLORS)]
+    joints = [item(c, JOINT_SHORT[j]) for j, c in zip(JOINTS, _JOINT_COLORS)]
     lines = [item("#555", "recorded angle"), item("#555", "reconstruction", "dashed"),
              item("#333", "z1 (SB-1 projection)"), item(_FIT, "ST-1 fit; its weights c1,j (bars)"),
              item(_ALT, "near-equal alternative fit and its weights (least squares); the trial's own "

@@ -165,13 +165,13 @@ def test_every_panel_opens_full_size_on_a_click(small_page):
 
 
 def test_the_page_has_a_legend_of_the_joint_colours_and_line_styles(small_page):
-    from actiondecomp.conventions import JOINTS
-    from actiondecomp.qc import _JOINT_COLORS, _JOINT_NAMES
+    from actiondecomp.conventions import JOINT_SHORT, JOINTS
+    from actiondecomp.qc import _JOINT_COLORS
 
     page = small_page[0]
     legend = page.split('<div class="legend">', 1)[1].split('<p>', 1)[0]
     for joint, colour in zip(JOINTS, _JOINT_COLORS):
-        assert f'border-top-color:{colour};border-top-style:solid"></i>{_JOINT_NAMES[joint]}' in legend
+        assert f'border-top-color:{colour};border-top-style:solid"></i>{JOINT_SHORT[joint]}' in legend
     for line in ("reconstruction", "ST-1 fit", "near-equal alternative", "cut at the recording&#x27;s edge"):
         assert line in legend
 
