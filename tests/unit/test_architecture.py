@@ -24,7 +24,10 @@
     actiondecomp`` (its lazy names included), the workflow (Snakefile, rules,
     scripts), the command-line entry points and ``python -m`` commands of the
     Makefile; a module only tests or benchmarks import belongs in benchmarks/ (or
-    nowhere).
+    nowhere);
+(k) every pass of the decomposition (workflow/rules/decompose.smk, all but the merge of
+    its tables) runs one workflow script, which makes one library call for it
+    (`actiondecomp.chunked.run_pass`): what a pass does is the library's.
 """
 
 from __future__ import annotations
@@ -375,23 +378,6 @@ def test_every_constant_has_one_home():
 
 # ------------------------------------------------------------------ the workflow
 
-RULE = re.compile(r"^\s*rule\s+(\w+)\s*:", re.MULTILINE)
-SCRIPT = re.compile(r"^\s*script:\s*\n\s*[\"']([^\"']+)[\"']", re.MULTILINE)
-
-
-def rule_scripts(sources: dict[str, str]) -> dict[str, str]:
-    """{rule: its script's path as written} of the rule files' sources ({file name: text}):
-    each ``script:`` belongs to the last ``rule NAME:`` above it."""
-    out = {}
-    for text in sources.values():
-        rules = [(m.start(), m.group(1)) for m in RULE.finditer(text)]
-        for m in SCRIPT.finditer(text):
-            owners = [name for start, name in rules if start < m.start()]
-            if owners:
-                out[owners[-1]] = m.group(1)
-    return out
-
-
 def script_mismatches(scripts: dict[str, str], files: list[str]) -> list[str]:
     """Scripts (file names in ``files``) that no rule of their name runs, and rules whose
     script is not one of ``files``."""
@@ -411,9 +397,10 @@ def test_the_rule_and_script_check_can_fail():
              'rule b:\n    script:\n        "../scripts/a.py"\n\nrule c:\n    output:\n        "x"\n\n'
              'rule e:\n    script:\n        "../scripts/fig_e.py"\n\nrule f:\n    script:\n'
              '        "../scripts/gone.py"\n')
-    scripts = rule_scripts({"x.smk": rules})
-    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py", "e": "../scripts/fig_e.py",
+    scripts = rule_scripts(rules)
+    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py", "c": "", "e": "../scripts/fig_e.py",
                        "f": "../scripts/gone.py"}
+    del scripts["c"]
     assert script_mismatches(scripts, ["a.py", "d.py", "fig_e.py"]) == [
         "rule f runs ../scripts/gone.py, which is not in workflow/scripts/",
         "workflow/scripts/d.py is run by no rule, not by a rule d",
@@ -422,8 +409,10 @@ def test_the_rule_and_script_check_can_fail():
 
 
 def test_every_rule_runs_the_script_named_after_it():
-    sources = {p.name: p.read_text(encoding="utf-8") for p in sorted((REPO / "workflow" / "rules").glob("*.smk"))}
-    scripts = rule_scripts(sources)
+    scripts = {}
+    for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
+        scripts.update((rule, script) for rule, script in rule_scripts(path.read_text(encoding="utf-8")).items()
+                       if script)
     assert len(scripts) >= 20, f"too few rules with a script found: {sorted(scripts)}"
     files = [p.name for p in (REPO / "workflow" / "scripts").glob("*.py")]
     bad = script_mismatches(scripts, files)
@@ -577,3 +566,36 @@ def test_every_module_is_reached_from_what_users_run():
     bad = sorted(unreached - set(BENCHMARK_ONLY))
     assert not bad, ("modules only tests or benchmarks import (move them to benchmarks/ or remove them): "
                      + ", ".join(bad))
+
+
+def rule_scripts(text: str) -> dict[str, str]:
+    """{rule name: its script: ("" for a rule without one)} of a rule file's text (rules at
+    any indent: ingest.smk defines its rules under an ``if``)."""
+    heads = list(re.finditer(r"^[ \t]*rule[ \t]+(\w+)[ \t]*:", text, flags=re.M))
+    out = {}
+    for i, m in enumerate(heads):
+        body = text[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        script = re.search(r"^[ \t]+script:\s*\n?[ \t]*[\"']([^\"']+)[\"']", body, flags=re.M)
+        out[m.group(1)] = script.group(1) if script else ""
+    return out
+
+
+def calls_of(source: str, name: str) -> int:
+    """How many calls of a function named ``name`` (bare or as an attribute) ``source`` makes."""
+    return sum(isinstance(n, ast.Call) and (getattr(n.func, "id", None) == name or getattr(n.func, "attr", None) == name)
+               for n in ast.walk(ast.parse(source)))
+
+
+def test_the_pass_checks_can_fail():
+    text = ("rule a:\n    input:\n        x=1,\n    script:\n        \"../scripts/a.py\"\n\n\n"
+            "rule b:\n    script: \"../scripts/b.py\"\n")
+    assert rule_scripts(text) == {"a": "../scripts/a.py", "b": "../scripts/b.py"}
+    assert calls_of("from m import run_pass\nrun_pass(1)\nm.run_pass(2)\n", "run_pass") == 2
+
+
+def test_every_decomposition_pass_is_one_script_and_one_library_call():
+    scripts = rule_scripts((REPO / "workflow" / "rules" / "decompose.smk").read_text())
+    passes = {rule: script for rule, script in scripts.items() if rule != "merge_decomposition"}
+    assert passes and set(passes.values()) == {"../scripts/decompose_pass.py"}, passes
+    script = (REPO / "workflow" / "scripts" / "decompose_pass.py").read_text()
+    assert calls_of(script, "run_pass") == 1
