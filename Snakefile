@@ -3,7 +3,7 @@
 #   snakemake --report results/<dataset>/report.html  the HTML report afterwards
 #   snakemake -j2 calibration                       false-positive rate and power of the tests
 # The default target adds the alternative temporal models (results/<dataset>/compare/).
-# Every step is a small script in workflow/scripts/ over src/actiondecomp.
+# Every script in workflow/scripts/ is named after the rule that runs it: a few lines over src/actiondecomp.
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
@@ -29,7 +29,7 @@ include: "workflow/rules/decompose.smk"
 include: "workflow/rules/sweep.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/stats.smk"
-include: "workflow/rules/report.smk"
+include: "workflow/rules/provenance.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/spm.smk"
 include: "workflow/rules/summary.smk"

@@ -9,6 +9,47 @@
     sb = ad.spatial_basis(Y, n_components=3)
     trial = ad.read_trial("jump.c3d")
     bundle = ad.simulate_cohort(seed=1)
+
+Where is what.  In the workflow, a script ``workflow/scripts/R.py`` is run by the rule
+``R``, which sits in the rule file of its step (``workflow/rules/``: ingest, decompose,
+sweep, figures, stats, spm, compare, qc, summary, provenance).  In the library:
+
+=========================  ==========================================================
+step                       module
+=========================  ==========================================================
+read one capture file      ``importer`` (``trial.read_trial``; ``readers/`` per format,
+                           ``segment``: the jump's cut, ``options``: import options)
+import a manifest          ``importer.manifest`` (``import_manifest``); command ``cli``
+trials on disk             ``bundle`` (``read_bundle``, ``write_bundle``)
+simulated cohort           ``simulate`` (``simulate_cohort``, ``SimulationConfig``)
+joint names, classes       ``conventions``; a study's populations: ``populations``
+units, centring, scaling   ``preprocessing``
+spatial basis (SVD)        ``spatial``
+Gaussian (ST) fits         ``gaussians`` (``fit``: the search, ``cohort``: the cohort
+                           estimator, ``options``: ``FitOptions``)
+variable projection        ``varpro``, ``lm`` (the Levenberg-Marquardt loop)
+decompose trials           ``decompose`` (``decompose``, ``decompose_many``); in
+                           chunks of a cohort: ``chunked``
+R^2 against N (Fig. 5)     ``sweep``
+Figs 4-7                   ``figures``
+figure style, saving       ``plotting`` (every figure: ``figures``, ``stats.spm_plot``,
+                           ``stats.calibration_plot``, ``models.comparison_plot``,
+                           ``realism``)
+class tests                ``stats.class_tests`` (``compare_classes``, over
+                           ``stats.design``, ``mixedlm``, ``mixed_model_tests``,
+                           ``rank_tests``, ``bootstrap``, ``naive_tests``, ``results``,
+                           ``report``, ``subsets``)
+Fig. 7 densities           ``stats.kde``
+discrimination             ``stats.discrimination``
+calibration of the tests   ``stats.calibration`` (+ ``calibration_rates``,
+                           ``calibration_plot``, ``calibration_cli``); seeds: ``seeds``
+SPM of the curves          ``stats.spm`` (+ ``spm_report``, ``spm_plot``)
+other temporal models      ``models`` (one module per model; ``comparison``,
+                           ``comparison_plot``: its figure)
+QC page                    ``qc``; realism of the simulation: ``realism``
+command line               ``cli`` (``actiondecomp import|jumps|decompose|calibration``)
+workflow plumbing          ``pipeline`` (config, atomic files, provenance, summary)
+=========================  ==========================================================
 """
 
 __version__ = "0.1.0"

@@ -13,14 +13,19 @@
 (f) every constant (a module-level UPPER_CASE name bound to a literal) is defined in
     one module only: a second module binding the same name to the same value
     should import it instead;
-(g) no jitted (numba) function takes more than MAX_JIT_ARGUMENTS arguments: the
+(g) the workflow's steps are found by name: every script of ``workflow/scripts/``
+    is run by a rule of its name (``<rule>.py``; a script that several rules share,
+    as the decomposition's passes do, by one of them), and every rule's script is there;
+(h) figures have one style and one saver: only ``actiondecomp.plotting`` calls
+    ``savefig`` or sets a seaborn style or an SVG hash salt;
+(i) no jitted (numba) function takes more than MAX_JIT_ARGUMENTS arguments: the
     compiled kernels pass records (namedtuples), not long positional lists;
-(h) every module of the library is reached from what users run: ``import
+(j) every module of the library is reached from what users run: ``import
     actiondecomp`` (its lazy names included), the workflow (Snakefile, rules,
     scripts), the command-line entry points and ``python -m`` commands of the
     Makefile; a module only tests or benchmarks import belongs in benchmarks/ (or
     nowhere);
-(i) every pass of the decomposition (workflow/rules/decompose.smk, all but the merge of
+(k) every pass of the decomposition (workflow/rules/decompose.smk, all but the merge of
     its tables) runs one workflow script, which makes one library call for it
     (`actiondecomp.chunked.run_pass`): what a pass does is the library's;
 (j) the workflow reads its config once: the Snakefile and the rules name ``config``
@@ -379,6 +384,72 @@ def test_every_constant_has_one_home():
         f"{k} in {', '.join(v)}" for k, v in sorted(twice.items()))
 
 
+# ------------------------------------------------------------------ the workflow
+
+def script_mismatches(scripts: dict[str, str], files: list[str]) -> list[str]:
+    """Scripts (file names in ``files``) that no rule of their name runs, and rules whose
+    script is not one of ``files``."""
+    users: dict[str, list[str]] = {}
+    for rule, path in scripts.items():
+        users.setdefault(Path(path).name, []).append(rule)
+    bad = [f"rule {rule} runs {path}, which is not in workflow/scripts/"
+           for rule, path in sorted(scripts.items()) if Path(path).name not in files]
+    bad += [f"workflow/scripts/{name} is run by {', '.join(sorted(users[name])) if name in users else 'no rule'}, "
+            f"not by a rule {name[:-3]}"
+            for name in sorted(files) if name[:-3] not in users.get(name, [])]
+    return bad
+
+
+def test_the_rule_and_script_check_can_fail():
+    rules = ('rule a:\n    script:\n        "../scripts/a.py"\n\n'
+             'rule b:\n    script:\n        "../scripts/a.py"\n\nrule c:\n    output:\n        "x"\n\n'
+             'rule e:\n    script:\n        "../scripts/fig_e.py"\n\nrule f:\n    script:\n'
+             '        "../scripts/gone.py"\n')
+    scripts = rule_scripts(rules)
+    assert scripts == {"a": "../scripts/a.py", "b": "../scripts/a.py", "c": "", "e": "../scripts/fig_e.py",
+                       "f": "../scripts/gone.py"}
+    del scripts["c"]
+    assert script_mismatches(scripts, ["a.py", "d.py", "fig_e.py"]) == [
+        "rule f runs ../scripts/gone.py, which is not in workflow/scripts/",
+        "workflow/scripts/d.py is run by no rule, not by a rule d",
+        "workflow/scripts/fig_e.py is run by e, not by a rule fig_e",
+    ]
+
+
+def test_every_rule_runs_the_script_named_after_it():
+    scripts = {}
+    for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
+        scripts.update((rule, script) for rule, script in rule_scripts(path.read_text(encoding="utf-8")).items()
+                       if script)
+    assert len(scripts) >= 20, f"too few rules with a script found: {sorted(scripts)}"
+    files = [p.name for p in (REPO / "workflow" / "scripts").glob("*.py")]
+    bad = script_mismatches(scripts, files)
+    assert not bad, "\n".join(bad)
+
+
+FIGURE_HOME = "actiondecomp.plotting"
+# a figure saved, a seaborn style or context set, an SVG salt named
+FIGURE_CALLS = re.compile(r"\.savefig\(|\baxes_style\(|\bplotting_context\(|svg\.hashsalt")
+
+
+def figure_style_outside(sources: dict[str, str], home: str = FIGURE_HOME) -> list[str]:
+    """``module:line`` of every `FIGURE_CALLS` match outside ``home`` in ``sources`` ({module: text})."""
+    return [f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
+            for name, text in sorted(sources.items()) if name != home for m in FIGURE_CALLS.finditer(text)]
+
+
+def test_the_figure_home_check_can_fail():
+    sources = {"pkg.plot": "fig.savefig(path)\n", FIGURE_HOME: "fig.savefig(tmp)\n",
+               "pkg.style": "x = {'svg.hashsalt': 'a'}\nsns.axes_style('whitegrid')\n"}
+    assert figure_style_outside(sources) == ["pkg.plot:1: .savefig(", "pkg.style:1: svg.hashsalt",
+                                             "pkg.style:2: axes_style("]
+
+
+def test_figures_are_styled_and_saved_in_one_place():
+    bad = figure_style_outside({n: src for n, (src, _) in _library_sources().items()})
+    assert not bad, "figure style or saving outside actiondecomp.plotting:\n" + "\n".join(bad)
+
+
 # ------------------------------------------------------------------ (g) jitted arguments
 MAX_JIT_ARGUMENTS = 12
 JIT_DECORATORS = ("njit", "jit")
@@ -506,8 +577,9 @@ def test_every_module_is_reached_from_what_users_run():
 
 
 def rule_scripts(text: str) -> dict[str, str]:
-    """{rule name: its script:} of a rule file's text."""
-    heads = list(re.finditer(r"^rule[ \t]+(\w+)[ \t]*:", text, flags=re.M))
+    """{rule name: its script: ("" for a rule without one)} of a rule file's text (rules at
+    any indent: ingest.smk defines its rules under an ``if``)."""
+    heads = list(re.finditer(r"^[ \t]*rule[ \t]+(\w+)[ \t]*:", text, flags=re.M))
     out = {}
     for i, m in enumerate(heads):
         body = text[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
