@@ -7,7 +7,7 @@
 #       results/real_jumps/decomposition/k3_N6/params.csv \
 #       results/real_jumps/figures/fig4_r2_by_joint.png \
 #       results/real_jumps/figures/fig5_r2_vs_n.png \
-#       results/real_jumps/figures/fig6_spatial_basis.png
+#       results/real_jumps/figures/k3_N6/fig6_spatial_basis.png
 #
 # (tests/workflow/test_real_data.py runs exactly this). The four jumps are all
 # adults, so the grouping of the figures here is the jump type: two populations,

@@ -51,7 +51,7 @@ class _Section:
 
 @dataclass(frozen=True)
 class TestSettings(_Section):
-    """``tests``: the class tests (actiondecomp.stats.comparisons.compare_classes).
+    """``tests``: the class tests (actiondecomp.stats.class_tests.compare_classes).
 
     parameters: decomposition-table columns compared; n_boot, seed: participant
     bootstrap; lrt, lrt_permutations: the likelihood-ratio test; unambiguous: also
