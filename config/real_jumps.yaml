@@ -5,8 +5,8 @@
 #
 #   snakemake -j2 --configfile config/real_jumps.yaml \
 #       results/real_jumps/decomposition/k3_N6/params.csv \
-#       results/real_jumps/figures/fig4_r2_by_joint.png \
-#       results/real_jumps/figures/fig5_r2_vs_n.png \
+#       results/real_jumps/figures/k3_N6/fig4_r2_by_joint.png \
+#       results/real_jumps/figures/k3_N6/fig5_r2_vs_n.png \
 #       results/real_jumps/figures/k3_N6/fig6_spatial_basis.png
 #
 # (tests/workflow/test_real_data.py runs exactly this). The four jumps are all
