@@ -4,8 +4,8 @@ A study names its populations in plot order and maps each to a developmental
 class (the workflow's config ``populations.order`` / ``populations.classes``;
 the defaults are `actiondecomp.conventions.POPULATION_CLASS`).  A bundle
 records populations by any name; the class is the study's choice, made here at
-analysis time (`check_population_classes`, `apply_populations`), never by the
-importer.  These functions apply that choice to a table with one row per trial.
+analysis time (`check_population_classes`; `label_classes`, the one function that
+gives a trial its class, which `apply_populations` uses), never by the importer.  These functions apply that choice to a table with one row per trial.
 """
 
 from __future__ import annotations
@@ -64,11 +64,10 @@ def apply_populations(table: pd.DataFrame, order, classes: dict, where: str = "t
     if dropped:
         log.warning("%s: %d trial(s) of populations %s not in config populations.order are left out",
                     where, int((~keep).sum()), dropped)
-    out = table.loc[keep].reset_index(drop=True).copy()
+    out = table.loc[keep].reset_index(drop=True)
     if out.empty:
         raise ValueError(f"{where}: no trial belongs to the populations {order} of config populations.order")
-    out["dev_class"] = out["population"].astype(str).map(classes)
-    return out
+    return label_classes(out, classes)
 
 
 def label_classes(table: pd.DataFrame, classes: dict) -> pd.DataFrame:

@@ -31,9 +31,10 @@
 (j) the workflow reads its config once: the Snakefile and the rules name ``config``
     only where common.smk hands it to ``load_study`` (every other value is read off
     the StudyConfig it returns), and read no manifest themselves (load_study read it);
-(k) the study's classes are given to trials in one place (``apply_populations``,
-    through ``actiondecomp.pipeline.read_study_table``): no workflow script calls it
-    and no rule hands the classes to the import.
+(k) the study's classes are given to trials in one place
+    (``actiondecomp.populations``, through ``actiondecomp.pipeline.read_study_table``
+    and the decomposition table's merge): no workflow script calls
+    ``apply_populations`` and no rule hands the classes to the import.
 """
 
 from __future__ import annotations

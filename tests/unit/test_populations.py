@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from actiondecomp.bundle import Bundle, read_bundle, read_trials_table, write_bundle
-from actiondecomp.populations import apply_populations, check_population_classes, class_order
+from actiondecomp.populations import apply_populations, check_population_classes, class_order, label_classes
 
 
 def _trials():
@@ -43,3 +43,12 @@ def test_a_bundle_without_dev_class_is_written_and_read(tmp_path):
     assert list(read_trials_table(tmp_path / "b")["population"]) == ["athletes", "athletes", "lab_other"]
     out = apply_populations(back.trials, ["athletes", "lab_other"], {"athletes": "elite", "lab_other": "adult"})
     assert list(out["dev_class"]) == ["elite", "elite", "adult"]
+
+
+def test_label_classes_keeps_every_row_and_the_recorded_class_of_a_population_without_one():
+    table = pd.DataFrame({"trial_id": ["a", "b", "c"], "population": ["p1", "p2", "other"],
+                          "dev_class": ["", "old", "kept"]})
+    out = label_classes(table, {"p1": "x", "p2": "y"})
+    assert list(out["trial_id"]) == ["a", "b", "c"]
+    assert list(out["dev_class"]) == ["x", "y", "kept"]
+    assert list(table["dev_class"]) == ["", "old", "kept"]  # the input is not changed

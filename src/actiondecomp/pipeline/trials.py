@@ -13,8 +13,8 @@ def study_rows(table, populations: dict, where):
     """The rows of a per-trial table (a decomposition or sweep table, a bundle's
     trials) that the study analyses, with their class: the trials of
     ``populations["order"]``, ``dev_class`` from ``populations["classes"]``
-    (`actiondecomp.populations.apply_populations`: the one place the study's class
-    is given to a trial; the import records none). populations: the workflow's
+    (`actiondecomp.populations.apply_populations`, whose `label_classes` is the one
+    place the study's class is given to a trial; the import records none). populations: the workflow's
     `StudyConfig.populations`; where: names the table in messages."""
     from ..populations import apply_populations
 
