@@ -21,11 +21,10 @@ metadata (`FIGURE_METADATA`), atomically (`actiondecomp.tempnames`).
 from __future__ import annotations
 
 import contextlib
-import os
 import sys
 from pathlib import Path
 
-from .tempnames import atomic_file, remove_temporary, stale_temporaries
+from .tempnames import atomic_file, output_path, remove_temporary, stale_temporaries
 
 __all__ = ["FIGURE_METADATA", "STYLES", "figure_style", "rc_params", "save_figure"]
 
@@ -102,7 +101,7 @@ def save_figure(fig, *paths, style: str | None = None, dpi: int = 150) -> list[P
 
     if not paths:
         raise ValueError("save_figure: no output path given")
-    paths = [_check_path(p) for p in paths]
+    paths = [output_path(p) for p in paths]
     bad = [str(p) for p in paths if p.suffix.lower() not in FIGURE_METADATA]
     if bad:
         raise ValueError(f"{bad[0]}: unsupported figure format (use one of {', '.join(FIGURE_METADATA)})")
@@ -124,10 +123,3 @@ def save_figure(fig, *paths, style: str | None = None, dpi: int = 150) -> list[P
     return paths
 
 
-def _check_path(path) -> Path:
-    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
-        raise ValueError(f"path must be a non-empty file name, got {path!r}")
-    path = Path(path)
-    if path.name in ("", ".", ".."):
-        raise ValueError(f"path must name a file, got {str(path)!r}")
-    return path

@@ -41,7 +41,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["TAG", "deferred_signals", "atomic_file", "temporary_file",
+__all__ = ["TAG", "deferred_signals", "output_path", "atomic_file", "temporary_file",
            "temporary_dir", "stale_temporaries", "remove_temporary"]
 
 TAG = "actiondecomp-tmp"
@@ -97,6 +97,17 @@ def deferred_signals(signums=(signal.SIGTERM, signal.SIGINT)):
                 handler(s, None)
             elif handler == signal.SIG_DFL:
                 signal.raise_signal(s)
+
+
+def output_path(path) -> Path:
+    """``path`` as a Path, or ValueError (one line) unless it names a file: the check
+    of every writer's output name (tables, texts, figures)."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise ValueError(f"path must be a non-empty file name, got {path!r}")
+    path = Path(path)
+    if path.name in ("", ".", ".."):
+        raise ValueError(f"path must name a file, got {str(path)!r}")
+    return path
 
 
 @contextlib.contextmanager

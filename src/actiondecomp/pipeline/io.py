@@ -24,19 +24,10 @@ import numpy as np
 import pandas as pd
 
 from ..bundle import BUNDLE_FILES
-from ..tempnames import atomic_file, remove_temporary, stale_temporaries
+from ..tempnames import atomic_file, output_path, remove_temporary, stale_temporaries
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "FLOAT_FORMAT", "write_csv", "read_table", "write_text",
            "write_json"]
-
-def _check_path(path) -> Path:
-    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
-        raise ValueError(f"path must be a non-empty file name, got {path!r}")
-    path = Path(path)
-    if path.name in ("", ".", ".."):
-        raise ValueError(f"path must name a file, got {str(path)!r}")
-    return path
-
 
 def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     """Delete the temporary siblings an interrupted write of ``path`` left behind.
@@ -49,7 +40,7 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     folder ``.out.csv.archive1``) never match.  Call it only while nothing else
     is writing ``path``.  Returns what was removed.
     """
-    path = _check_path(path)
+    path = output_path(path)
     if not path.parent.is_dir():
         return []
     removed = stale_temporaries(path, BUNDLE_FILES)
@@ -68,7 +59,7 @@ def atomic_path(path: str | os.PathLike):
     left as it was.  Temporaries of ``path`` left by an earlier, killed write
     are deleted first.
     """
-    path = _check_path(path)
+    path = output_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(path)
     with atomic_file(path) as tmp:
