@@ -58,8 +58,9 @@ rule compare_linear:
     params:
         **COMPARE_PARAMS,
         orders={m: STUDY.compare.orders[m] for m in ("fourier", "bspline", "pca")},
+    # the script of the Gaussian jobs: without the decomposition's fits it fits what it is given
     script:
-        "../scripts/compare_linear.py"
+        "../scripts/compare_gaussians.py"
 
 
 rule compare_models:

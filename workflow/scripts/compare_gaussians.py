@@ -1,5 +1,6 @@
-"""Fits of the Gaussian temporal models (fixed and free widths) of one job's orders on the study's
-spatial basis, to one file."""
+"""Fits of one job's temporal models and orders on the study's spatial basis, to one file:
+the Gaussian models (fixed and free widths; rule compare_gaussians) or the linear ones
+(Fourier, B-spline, PCA; rule compare_linear)."""
 
 from actiondecomp import models as M
 from actiondecomp.pipeline import atomic_path, run_script, set_threads
